@@ -109,7 +109,7 @@ from .geometry import WheelsetGeometry
 from .profiles import Profile
 from .spline import FLANGE_SLOPE, ProfileSpline, spline_eval, split_wheel
 
-__all__ = ["detect_core", "detect_local_core", "detect", "WheelRailPair", "ContactPoint", "NF",
+__all__ = ["detect_core", "detect_scan_core", "detect_local_core", "detect", "WheelRailPair", "ContactPoint", "NF",
            "F_REGION", "MAX_POINTS",
            "F_ACTIVE", "F_DELTA", "F_PW", "F_PR", "F_N", "F_KW_ROLL", "F_KW_LAT", "F_KR_LAT",
            "F_KR_LONG", "F_UW", "F_YW", "F_ZW", "F_UR", "F_YR", "F_ZR", "F_ANGLE", "F_RHO",
@@ -133,6 +133,9 @@ SHOULDER_GAP = 1.5e-4
 NECK_GAP = 3e-5
 #: sampled gap [m] below which a local minimum of the samples is refined
 REFINE_GAP = 5e-4
+#: largest distance [m] along the wheel profile between the samples by which the local
+#: refinement checks that two points share one interference region
+JOIN_SAMPLE = 3e-4
 
 _BIG = 1.0e9
 
@@ -464,6 +467,20 @@ def _neck_gap(fk, fc, tk, tc, rk, rc, rscan, rbox, sgn, e0, r0, wheel_pos, ey, e
 
 
 @numba.njit(cache=True)
+def _negative_between(fk, fc, tk, tc, rk, rc, rscan, rbox, sgn, e0, r0, wheel_pos, ey, e1, e2, xi,
+                      eta, zeta, rail_pos, res, a, b, v):
+    """True if the gap is negative at every sample between a < b (at most ``JOIN_SAMPLE``
+    apart, as fine as the full scan's subdivided samples next to contact)."""
+    n = int(math.ceil((b - a) / JOIN_SAMPLE))
+    for m in range(1, n):
+        g, v, ok = _gap_call(fk, fc, tk, tc, rk, rc, rscan, rbox, a + (b - a) * m / n, sgn, e0, r0,
+                             wheel_pos, ey, e1, e2, xi, eta, zeta, rail_pos, res, v, True)
+        if (not ok) or g >= 0.0:
+            return False
+    return True
+
+
+@numba.njit(cache=True)
 def _fill_row(fk, fc, tk, tc, rk, rc, rscan, rbox, sgn, e0, r0, wheel_pos, ey, e1, e2, xi, eta, zeta,
               rail_pos, res, x, vx, o):
     """Evaluate the stationary point at wheel parameter x and fill the output row o (NF,).
@@ -530,7 +547,32 @@ def _sort_rows(out, n):
 @numba.njit(cache=True)
 def detect_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0,
                 wheel_pos, wheel_rot, rail_pos, rail_frame, n_scan, out):
-    """Contact detection of one wheel on one rail (full scan); see the module docstring."""
+    """Contact detection of one wheel on one rail (full scan); see the module docstring.
+
+    Returns the number of rows with interference (:func:`detect_scan_core` also returns the
+    scan's margin).
+    """
+    n, _ = detect_scan_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0, wheel_pos,
+                            wheel_rot, rail_pos, rail_frame, n_scan, out)
+    return n
+
+
+@numba.njit(cache=True)
+def detect_scan_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0,
+                     wheel_pos, wheel_rot, rail_pos, rail_frame, n_scan, out):
+    """Full scan of one wheel on one rail (:func:`detect_core`) and its margin.
+
+    Returns
+    -------
+    n : int, rows with interference
+    margin : float, the smallest gap [m] of a local minimum of the gap that is not reported in
+        ``out`` (a candidate beyond the row count, or one whose row could not be filled), at
+        most ``REFINE_GAP`` (minima with larger sampled gaps are no candidates); 0 if such a
+        minimum interferes; for two minima of one interference region (only the deeper is
+        reported) half their difference in depth. A contact that the rows do not track cannot appear before the
+        wheel-rail gap changes by about this much (the adaptive rescan of
+        :mod:`railexu.contact.forces`).
+    """
     n_rows = out.shape[0]
     for k in range(n_rows):
         for j in range(NF):
@@ -586,6 +628,7 @@ def detect_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0,
         gmin = min(gmin, gf[k])
     # candidates: every discrete local minimum of the samples near contact (and the lowest
     # one), refined by Brent on its two sample intervals
+    margin = REFINE_GAP
     cu = np.empty(nf)
     cg = np.empty(nf)
     cv = np.empty(nf)
@@ -612,6 +655,9 @@ def detect_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0,
                                        ey, e1, e2, xi, eta, zeta, rail_pos, res, cu[nc - 1], x,
                                        cv[nc - 1]) < 0.0
                 if joined:
+                    # the region keeps its deepest minimum: the other one takes over once
+                    # their depths cross (each gap changes by the pose bound at most)
+                    margin = min(margin, 0.5 * abs(fx - cg[nc - 1]))
                     if fx < cg[nc - 1]:
                         cu[nc - 1] = x
                         cg[nc - 1] = fx
@@ -637,7 +683,12 @@ def detect_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0,
         if _fill_row(fk, fc, tk, tc, rk, rc, rscan, rbox, sgn, e0, r0, wheel_pos, ey, e1, e2, xi, eta,
                      zeta, rail_pos, res, cu[jb], cv[jb], out[n_out]):
             n_out += 1
-    return _sort_rows(out, n_out)
+        else:
+            margin = min(margin, max(cg[jb], 0.0))
+    for c in range(nc):
+        if not used[c]:
+            margin = min(margin, max(cg[c], 0.0))
+    return _sort_rows(out, n_out), margin
 
 
 @numba.njit(cache=True)
@@ -689,8 +740,13 @@ def detect_local_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0,
             ua = min(out[r, F_UW], out[q, F_UW])
             ub = max(out[r, F_UW], out[q, F_UW])
             va = out[r, F_UR] if out[r, F_UW] <= out[q, F_UW] else out[q, F_UR]
-            if _neck_gap(fk, fc, tk, tc, rk, rc, rscan, rbox, sgn, e0, r0, wheel_pos, ey, e1, e2,
-                         xi, eta, zeta, rail_pos, res, ua, ub, va) < 0.0:
+            # the full scan's rule: one region only if the gap is negative at samples all the
+            # way between (then the neck decides); the neck search alone can stop on a
+            # negative local maximum between two separate regions
+            if (_negative_between(fk, fc, tk, tc, rk, rc, rscan, rbox, sgn, e0, r0, wheel_pos, ey,
+                                  e1, e2, xi, eta, zeta, rail_pos, res, ua, ub, va)
+                    and _neck_gap(fk, fc, tk, tc, rk, rc, rscan, rbox, sgn, e0, r0, wheel_pos, ey,
+                                  e1, e2, xi, eta, zeta, rail_pos, res, ua, ub, va) < 0.0):
                 drop = q if out[q, F_DELTA] < out[r, F_DELTA] else r
                 out[drop, F_ACTIVE] = 0.0
     # compact: inactive rows to the end, then by decreasing interference

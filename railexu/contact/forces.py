@@ -52,7 +52,20 @@ The first evaluation of a time step scans the whole wheel profile
 (:func:`railexu.contact.detection.detect_core`); the later Newton iterates of
 the same step refine that step's points locally
 (:func:`railexu.contact.detection.detect_local_core`), selected by
-``ctl[0]`` (0 scan, 1 local) with the bracket half-width ``ctl[1]`` [m].
+``ctl[0]`` (``MODE_SCAN`` 0, ``MODE_LOCAL`` 1) with the bracket half-width ``ctl[1]`` [m].
+
+Adaptive rescan (``MODE_AUTO``, ``full="auto"``): a full scan also returns its *margin*, the
+smallest gap of a local minimum of the gap function that the scan does not report (at most
+``REFINE_GAP`` of the detection, 0.5 mm; the reported rows include the near-contact
+candidates that do not touch yet, and the local refinement tracks them too). A contact that
+the rows do not track can only appear once the gap somewhere changed by that margin. The gap
+changes by no more than the motion of the wheel surface relative to the rail: with the
+relative pose of the wheelset to the rail section (lateral and vertical offset from the crown
+point in the rail frame, yaw and roll of the axle), ``|dy| + |dz| + L (|d yaw| + |d roll|)``
+bounds it, ``L = e0 + r0 + RESCAN_PROFILE_LEVER``. In the adaptive mode a wheel is refined
+locally while that bound since its last scan stays below ``RESCAN_FRACTION`` of the margin,
+for at most ``RESCAN_MAX_STEPS`` evaluations; otherwise, and after a local refinement that
+lost a point or saw one leave its bracket, it is scanned again.
 
 Record layouts (float64)
 ------------------------
@@ -76,7 +89,7 @@ import numpy as np
 from .._validate import ParameterError, check_nonnegative, check_positive, check_range
 from .detection import (NF, F_ACTIVE, F_DELTA, F_PW, F_PR, F_N, F_KW_ROLL, F_KW_LAT,
                         F_KR_LAT, F_KR_LONG, F_REGION, F_UW, MAX_POINTS, WheelRailPair,
-                        detect_core, detect_local_core)
+                        detect_local_core, detect_scan_core)
 from .creep import contact_frame_core, creepages_core
 from .hertz import hertz_core
 from .kalker import _TABLE as _KALKER_TABLE, kalker_core
@@ -85,14 +98,16 @@ from .polach import falling_friction_core, polach_core
 
 __all__ = [
     "ContactModel", "WheelRailContact", "WheelContactResult",
-    "contact_region_core", "wheel_from_records_core", "commit_state_core",
+    "contact_region_core", "wheel_from_records_core", "commit_state_core", "wheel_summary_core",
     "REC", "OUT", "PAR", "MATCH_DISTANCE", "LOCAL_HALF_WIDTH",
     "O_REGION", "O_UW", "O_DMM",
     "O_ACTIVE", "O_DELTA", "O_DELTA_DOT", "O_N", "O_A", "O_B", "O_XI_X", "O_XI_Y", "O_PHI",
     "O_FX", "O_FY", "O_F", "O_P", "O_X", "O_Y", "O_Q", "O_MU", "O_K", "O_C11", "O_C22",
     "O_C23", "O_FLAGS", "O_NORMAL", "O_V",
     "FLAG_KALKER_CLIPPED", "FLAG_LOW_SPEED", "FLAG_HERTZ_FAILED", "FLAG_CURVATURE_LIMITED",
-    "evaluate_wheel_core", "evaluate_wheels_core", "flange_normal_force",
+    "evaluate_wheel_core", "evaluate_wheels_core", "flange_normal_force", "scan_mode",
+    "MODE_SCAN", "MODE_LOCAL", "MODE_AUTO", "RESCAN_FRACTION", "RESCAN_MAX_STEPS",
+    "RESCAN_PROFILE_LEVER", "SCAN_N",
 ]
 
 #: largest distance along the wheel profile [m] over which a contact point keeps its
@@ -100,6 +115,22 @@ __all__ = [
 MATCH_DISTANCE = 3e-3
 #: half-width of the local refinement bracket inside a step's Newton iterations [m]
 LOCAL_HALF_WIDTH = 1.5e-3
+#: ``ctl[0]`` modes of :func:`evaluate_wheel_core`: full scan, local refinement, adaptive
+MODE_SCAN, MODE_LOCAL, MODE_AUTO = 0, 1, 2
+#: adaptive mode: fraction of a scan's margin that the bound on the change of the relative
+#: wheel-rail pose may use up before the wheel is scanned again [-]
+RESCAN_FRACTION = 0.25
+#: adaptive mode: most adaptive evaluations (time steps) between two full scans of a wheel
+RESCAN_MAX_STEPS = 50
+#: adaptive mode: lever arm added to the tape-circle distance and the radius for the effect
+#: of a rotation on the gap (half the width of a wheel profile, rounded up) [m]
+RESCAN_PROFILE_LEVER = 0.1
+#: per-wheel scan state of the adaptive mode: relative pose at the last full scan (lateral,
+#: vertical offset [m] of the wheelset centre from the crown point in the rail frame, yaw and
+#: roll of the axle in the rail frame [rad]), the scan's margin [m] and the evaluations since
+SCAN_Y, SCAN_Z, SCAN_YAW, SCAN_ROLL, SCAN_MARGIN, SCAN_AGE = 0, 1, 2, 3, 4, 5
+#: length of a wheel's scan state
+SCAN_N = 6
 
 # contact record (input) indices
 R_PW, R_PR, R_N, R_DELTA, R_KWX, R_KWY, R_KRX, R_KRY, R_REGION, R_VALID, R_UW = (
@@ -448,6 +479,34 @@ def commit_state_core(out_reg, state):
                 state[w, r, 1] = np.nan
 
 
+@numba.njit(cache=True)
+def wheel_summary_core(out_reg, qyx, n_loaded):
+    """Per-wheel sums of the paper-frame forces and the count of loaded points (numba).
+
+    Parameters
+    ----------
+    out_reg : ndarray (n_wheels, n_points, OUT), point outputs of an evaluation
+    qyx : ndarray (n_wheels, 3), out: ``(Q, Y, X)`` summed over the points [N]
+    n_loaded : ndarray (n_wheels,) int64, out: points that are active and interfere
+        (``delta > 0``)
+    """
+    for w in range(out_reg.shape[0]):
+        q = 0.0
+        y = 0.0
+        x = 0.0
+        n = 0
+        for r in range(out_reg.shape[1]):
+            q += out_reg[w, r, O_Q]
+            y += out_reg[w, r, O_Y]
+            x += out_reg[w, r, O_X]
+            if out_reg[w, r, O_ACTIVE] > 0.0 and out_reg[w, r, O_DELTA] > 0.0:
+                n += 1
+        qyx[w, 0] = q
+        qyx[w, 1] = y
+        qyx[w, 2] = x
+        n_loaded[w] = n
+
+
 # ----------------------------------------------------------------------------
 # detection-coupled cores
 # ----------------------------------------------------------------------------
@@ -496,8 +555,8 @@ def _records_from_detection(det, recs, min_ratio):
 @numba.njit(cache=True)
 def evaluate_wheel_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0, crown_height, n_scan,
                         ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame, rail_vel,
-                        rail_omega, state_w, par, ktab, min_ratio, ctl, det, recs, out_reg,
-                        out_wheel):
+                        rail_omega, state_w, par, ktab, min_ratio, ctl, scan_w, det, recs,
+                        out_reg, out_wheel):
     """Full evaluation of one wheel: detection + forces (numba).
 
     Parameters
@@ -516,8 +575,12 @@ def evaluate_wheel_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0, crown_
     par : ndarray (PAR,), ContactModel.vector()
     ktab : Kalker table
     min_ratio : float, smallest curvature-sum ratio min(A,B)/max(A,B) kept [-]
-    ctl : ndarray (2,), ``[mode, half_width]``: mode 0 full scan, 1 local refinement of the
-        points in ``det`` (bracket half-width [m])
+    ctl : ndarray (2,), ``[mode, half_width]``: mode ``MODE_SCAN`` (0) full scan,
+        ``MODE_LOCAL`` (1) local refinement of the points in ``det`` (bracket half-width [m]),
+        ``MODE_AUTO`` (2) the adaptive choice between the two (module docstring)
+    scan_w : ndarray (SCAN_N,), the wheel's scan state (``SCAN_*``; read and updated in
+        every mode: a full scan stores its margin, a local refinement that loses a point or
+        sees one leave its bracket clears it)
     det : ndarray (n_points, NF) detection rows (input in local mode; output)
     recs : ndarray (n_points, REC) work array
     out_reg : ndarray (n_points, OUT), point outputs
@@ -530,12 +593,59 @@ def evaluate_wheel_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0, crown_
     crown = np.empty(3)
     for i in range(3):
         crown[i] = rail_pos[i] + crown_height * rail_frame[i, 2]
-    if ctl[0] > 0.5:
+    mode = int(ctl[0] + 0.5)
+    # relative pose of the wheelset to the rail section, in the rail frame
+    py = 0.0
+    pz = 0.0
+    yaw = 0.0
+    roll = 0.0
+    for i in range(3):
+        d = ws_pos[i] - crown[i]
+        py += d * rail_frame[i, 1]
+        pz += d * rail_frame[i, 2]
+        yaw += ws_rot[i, 1] * rail_frame[i, 0]
+        roll += ws_rot[i, 1] * rail_frame[i, 2]
+    if mode == MODE_AUTO:
+        lever = e0 + r0 + RESCAN_PROFILE_LEVER
+        bound = (abs(py - scan_w[SCAN_Y]) + abs(pz - scan_w[SCAN_Z])
+                 + lever * (abs(yaw - scan_w[SCAN_YAW]) + abs(roll - scan_w[SCAN_ROLL])))
+        if (scan_w[SCAN_MARGIN] > 0.0 and scan_w[SCAN_AGE] < RESCAN_MAX_STEPS
+                and bound < RESCAN_FRACTION * scan_w[SCAN_MARGIN]):
+            mode = MODE_LOCAL
+            scan_w[SCAN_AGE] += 1.0
+        else:
+            mode = MODE_SCAN
+    if mode == MODE_LOCAL:
+        # a point that left its bracket, or a lost point, asks for a scan at the next
+        # adaptive evaluation
+        n_old = 0
+        u_old = np.empty(det.shape[0])
+        for r in range(det.shape[0]):
+            if det[r, F_ACTIVE] > 0.5:
+                u_old[n_old] = det[r, F_UW]
+                n_old += 1
         detect_local_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0, ws_pos, ws_rot, crown,
                           rail_frame, ctl[1], det)
+        n_new = 0
+        for r in range(det.shape[0]):
+            if det[r, F_ACTIVE] > 0.5:
+                n_new += 1
+                dmin = 1e300
+                for j in range(n_old):
+                    dmin = min(dmin, abs(det[r, F_UW] - u_old[j]))
+                if dmin > 0.5 * ctl[1]:
+                    scan_w[SCAN_MARGIN] = 0.0
+        if n_new < n_old:
+            scan_w[SCAN_MARGIN] = 0.0
     else:
-        detect_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0, ws_pos, ws_rot, crown,
-                    rail_frame, n_scan, det)
+        _, margin = detect_scan_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0, ws_pos,
+                                     ws_rot, crown, rail_frame, n_scan, det)
+        scan_w[SCAN_Y] = py
+        scan_w[SCAN_Z] = pz
+        scan_w[SCAN_YAW] = yaw
+        scan_w[SCAN_ROLL] = roll
+        scan_w[SCAN_MARGIN] = margin
+        scan_w[SCAN_AGE] = 0.0
     clipped = _records_from_detection(det, recs, min_ratio)
     n = wheel_from_records_core(recs, det.shape[0], ws_pos, ws_vel, ws_omega, rail_pos, rail_frame,
                                 rail_vel, rail_omega, state_w, par, ktab, out_reg, out_wheel)
@@ -549,7 +659,7 @@ def evaluate_wheel_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0, crown_
 def evaluate_wheels_core(pair_idx, side_sign, e0, r0, crown_height, n_scan,
                          FK, nFK, FC, TK, nTK, TC, RK, nRK, RC, RS, nRS,
                          ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame, rail_vel,
-                         rail_omega, state, par, ktab, min_ratio, ctl, det, recs, out_reg,
+                         rail_omega, state, par, ktab, min_ratio, ctl, scan, det, recs, out_reg,
                          out_wheel):
     """Batched evaluation of all wheels of a vehicle (one call per Newton iteration).
 
@@ -563,7 +673,8 @@ def evaluate_wheels_core(pair_idx, side_sign, e0, r0, crown_height, n_scan,
     ``FC (np,L-1,8)``; same for ``TK/nTK/TC`` and ``RK/nRK/RC``; ``RS (np,M,3)``
     with ``nRS (np,)`` rows.
 
-    ``ctl (2,)``: see :func:`evaluate_wheel_core`. Work arrays: ``det (nw,np,NF)``,
+    ``ctl (2,)``: see :func:`evaluate_wheel_core`; ``scan (nw, SCAN_N)`` the wheels' scan
+    states. Work arrays: ``det (nw,np,NF)``,
     ``recs (nw,np,REC)``. Outputs: ``out_reg (nw,np,OUT)``, ``out_wheel (nw,12)``.
 
     Returns
@@ -582,7 +693,7 @@ def evaluate_wheels_core(pair_idx, side_sign, e0, r0, crown_height, n_scan,
                                      e0[w], r0[w], crown_height[w], n_scan[w],
                                      ws_pos[w], ws_rot[w], ws_vel[w], ws_omega[w],
                                      rail_pos[w], rail_frame[w], rail_vel[w], rail_omega[w],
-                                     state[w], par, ktab, min_ratio, ctl, det[w], recs[w],
+                                     state[w], par, ktab, min_ratio, ctl, scan[w], det[w], recs[w],
                                      out_reg[w], out_wheel[w])
     return total
 
@@ -719,6 +830,16 @@ def _pack(arrs, width_extra=()):
     return np.ascontiguousarray(out), np.array([a.shape[0] for a in arrs], dtype=np.int64)
 
 
+def scan_mode(full) -> float:
+    """``ctl[0]`` of :func:`evaluate_wheel_core` for ``full``: True (``MODE_SCAN``), False
+    (``MODE_LOCAL``) or ``"auto"`` (``MODE_AUTO``)."""
+    if isinstance(full, str):
+        if full != "auto":
+            raise ParameterError(f"full = {full!r} is invalid: must be True, False or 'auto'")
+        return float(MODE_AUTO)
+    return float(MODE_SCAN if full else MODE_LOCAL)
+
+
 class WheelRailContact:
     """Contact of all wheels of a vehicle with the rails (numba core, batched).
 
@@ -787,6 +908,7 @@ class WheelRailContact:
         self._par = self.model.vector()
         self._ktab = _KALKER_TABLE
         self.ctl = np.array([0.0, LOCAL_HALF_WIDTH])
+        self.scan = np.zeros((nw, SCAN_N))
         self._det = np.zeros((nw, npt, NF))
         self._recs = np.zeros((nw, npt, REC))
         self.out_reg = np.zeros((nw, npt, OUT))
@@ -800,11 +922,12 @@ class WheelRailContact:
         (static, tail) : tuples; call
             ``evaluate_wheels_core(*static, ws_pos, ws_rot, ws_vel, ws_omega,
             rail_pos, rail_frame, rail_vel, rail_omega, *tail)``
-            with ``tail = (state, par, ktab, min_ratio, ctl, det, recs, out_reg, out_wheel)``;
-            ``ctl[0]`` selects the full scan (0) or the local refinement (1).
+            with ``tail = (state, par, ktab, min_ratio, ctl, scan, det, recs, out_reg,
+            out_wheel)``; ``ctl[0]`` selects the full scan (``MODE_SCAN``), the local
+            refinement (``MODE_LOCAL``) or the adaptive choice (``MODE_AUTO``).
         """
         tail = (self.state, self._par, self._ktab, float(self.model.min_curvature_ratio),
-                self.ctl, self._det, self._recs, self.out_reg, self.out_wheel)
+                self.ctl, self.scan, self._det, self._recs, self.out_reg, self.out_wheel)
         return self._static, tail
 
     def evaluate(self, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame, rail_vel,
@@ -821,8 +944,10 @@ class WheelRailContact:
         rail_frame : array (n_wheels, 3, 3), rail frame, columns xi, eta, zeta
         rail_vel : array (n_wheels, 3), rail section velocity [m/s]
         rail_omega : array (n_wheels, 3), rail section angular velocity [rad/s]
-        full : bool, scan the whole wheel profiles (True) or refine the points of the last
-            evaluation locally (False: later Newton iterates of the same time step)
+        full : bool or "auto", scan the whole wheel profiles (True), refine the points of
+            the last evaluation locally (False: later Newton iterates of the same time step),
+            or ``"auto"``: scan only the wheels whose pose relative to the rail changed by
+            more than allowed since their last scan, refine the others (module docstring)
 
         Returns
         -------
@@ -841,7 +966,7 @@ class WheelRailContact:
                 raise ParameterError(f"{name} has shape {arr.shape}, must be {shp}")
             args.append(arr)
         static, tail = self.core_args()
-        self.ctl[0] = 0.0 if full else 1.0
+        self.ctl[0] = scan_mode(full)
         evaluate_wheels_core(*static, *args, *tail)
         return self.out_wheel, self.out_reg
 
@@ -850,9 +975,10 @@ class WheelRailContact:
         commit_state_core(self.out_reg, self.state)
 
     def reset_state(self) -> None:
-        """Forget the contact history (all points out of contact)."""
+        """Forget the contact history (all points out of contact) and the scan states."""
         self.state[:, :, 0] = 0.0
         self.state[:, :, 1] = np.nan
+        self.scan[:] = 0.0
 
     def result(self, wheel: int) -> WheelContactResult:
         """Result object of one wheel from the last evaluation.

@@ -31,6 +31,7 @@ a vehicle of its own (no Exudyn needed).
 """
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from .._validate import ParameterError, check_positive
@@ -38,7 +39,29 @@ from .interfaces import RailLoads, RailState, StepRecord, WheelLayout
 from .kinematics import WheelKinematics
 from .monitor import InstabilityLimits, InstabilityMonitor
 
-__all__ = ["Coupler", "NewtonRelaxation", "ClockError"]
+__all__ = ["Coupler", "NewtonRelaxation", "ClockError", "wheel_states_core"]
+
+
+@numba.njit(cache=True)
+def wheel_states_core(wheel_ws, ws_pos, ws_rot, ws_vel, ws_omega, pos, rot, vel, omega):
+    """The wheelset states of each wheel's wheelset (numba gather).
+
+    Parameters
+    ----------
+    wheel_ws : ndarray (n_wheels,) int64, wheelset of each wheel
+    ws_pos, ws_vel, ws_omega : ndarray (n_wheelsets, 3), centre [m], velocity [m/s], angular
+        velocity [rad/s]
+    ws_rot : ndarray (n_wheelsets, 3, 3), rotation matrices
+    pos, rot, vel, omega : outputs, the same per wheel
+    """
+    for k in range(wheel_ws.shape[0]):
+        i = wheel_ws[k]
+        for a in range(3):
+            pos[k, a] = ws_pos[i, a]
+            vel[k, a] = ws_vel[i, a]
+            omega[k, a] = ws_omega[i, a]
+            for b in range(3):
+                rot[k, a, b] = ws_rot[i, a, b]
 
 
 class ClockError(RuntimeError):
@@ -132,6 +155,9 @@ class Coupler:
         self._side = layout.wheel_side
         self._ws = layout.wheel_ws
         n = layout.n_wheels
+        # the wheelset states per wheel (working arrays of the contact evaluation)
+        self._wheel_buf = (np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 3)),
+                           np.empty((n, 3)))
         self.out_wheel = np.zeros((n, 12))
         self.qyx = np.zeros((n, 3))
         self.n_active = np.zeros(n, np.int64)
@@ -183,9 +209,9 @@ class Coupler:
         self.kin.update(ws_pos, ws_rot)
         rp, rf, rv, rw = self.rails.sections(self._side, self.kin.s_wheel)
         self.rail_state = RailState(rp, rf, rv, rw)
-        W = self._ws
-        out_wheel, qyx, n_act = self.contact.evaluate(
-            ws_pos[W], ws_rot[W], ws_vel[W], ws_omega[W], rp, rf, rv, rw, full=full)
+        b = self._wheel_buf
+        wheel_states_core(self._ws, ws_pos, ws_rot, ws_vel, ws_omega, *b)
+        out_wheel, qyx, n_act = self.contact.evaluate(*b, rp, rf, rv, rw, full=full)
         if relax < 1.0:
             self.out_wheel = self.out_wheel + relax * (out_wheel - self.out_wheel)
             self.qyx = self.qyx + relax * (qyx - self.qyx)

@@ -89,33 +89,27 @@ class InstabilityMonitor:
         if lim is None:
             return
         rp, rf = rec.rail[0], rec.rail[1]
-        r0 = self.r0
-        ch = self.crown_height
-        for k in range(rec.wheel_pos.shape[0]):
-            # rise of the tape circle above the crown, along the rail's zeta, minus r0
-            crown = rp[k] + ch * rf[k][:, 2]
-            rise = float((rec.wheel_pos[k] - crown) @ rf[k][:, 2]) - r0
-            if rise > lim.max_rise:
-                i, sd = divmod(k, 2)
+        # rise of the tape circle above the crown, along the rail's zeta, minus r0 (all wheels)
+        zeta = rf[:, :, 2]
+        rise = np.einsum("ij,ij->i", rec.wheel_pos - (rp + self.crown_height * zeta), zeta) - self.r0
+        lifted = rec.n_active == 0
+        self._lift_time[lifted] += dt
+        self._lift_time[~lifted] = 0.0
+        for k in np.flatnonzero((rise > lim.max_rise) | (self._lift_time > lim.max_lift_time)):
+            i, sd = divmod(int(k), 2)
+            if rise[k] > lim.max_rise:
                 self.stop_reason = (
                     f"derailment: wheel {('left', 'right')[sd]} of wheelset {i+1} rose "
-                    f"{rise*1e3:.1f} mm above its nominal height (limit {lim.max_rise*1e3:.1f} mm, "
-                    f"the flange tip) at t = {t:.4f} s, s = {rec.s_ws[i]:.2f} m")
-                return
-            if rec.n_active[k] == 0:
-                self._lift_time[k] += dt
-                if self._lift_time[k] > lim.max_lift_time:
-                    i, sd = divmod(k, 2)
-                    self.stop_reason = (
-                        f"wheel lift: wheel {('left', 'right')[sd]} of wheelset {i+1} without "
-                        f"contact for {self._lift_time[k]:.3f} s (limit {lim.max_lift_time} s) "
-                        f"at t = {t:.4f} s")
-                    return
+                    f"{rise[k]*1e3:.1f} mm above its nominal height (limit {lim.max_rise*1e3:.1f} "
+                    f"mm, the flange tip) at t = {t:.4f} s, s = {rec.s_ws[i]:.2f} m")
             else:
-                self._lift_time[k] = 0.0
-        for i in range(rec.y_ws.shape[0]):
-            if abs(rec.y_ws[i]) > lim.max_lateral:
                 self.stop_reason = (
-                    f"derailment: wheelset {i+1} lateral offset {rec.y_ws[i]*1e3:.1f} mm beyond "
-                    f"+-{lim.max_lateral*1e3:.0f} mm at t = {t:.4f} s, s = {rec.s_ws[i]:.2f} m")
-                return
+                    f"wheel lift: wheel {('left', 'right')[sd]} of wheelset {i+1} without "
+                    f"contact for {self._lift_time[k]:.3f} s (limit {lim.max_lift_time} s) "
+                    f"at t = {t:.4f} s")
+            return
+        for i in np.flatnonzero(np.abs(rec.y_ws) > lim.max_lateral):
+            self.stop_reason = (
+                f"derailment: wheelset {i+1} lateral offset {rec.y_ws[i]*1e3:.1f} mm beyond "
+                f"+-{lim.max_lateral*1e3:.0f} mm at t = {t:.4f} s, s = {rec.s_ws[i]:.2f} m")
+            return

@@ -112,22 +112,22 @@ class RotationVectorReset:
         self.idx = idx
         self.ref = ref
         self.n_resets = 0
+        self._j3 = np.asarray(idx, np.int64)[:, None] + np.arange(3, 6)[None, :]
 
     def __call__(self, sd) -> None:
         """Reset the rotation vectors in the system data ``sd`` where needed."""
         q = sd.GetODE2Coordinates()
-        changed = False
-        for i in range(self.idx.shape[0]):
+        th = self.ref[:, 3:6] + q[self._j3]
+        a = np.sqrt(np.einsum("ij,ij->i", th, th))
+        if not np.any(a > math.pi):
+            return
+        for i in np.flatnonzero(a > math.pi):
             j = self.idx[i]
-            th = self.ref[i, 3:6] + q[j + 3:j + 6]
-            a = float(np.sqrt(th @ th))
-            if a > math.pi:
-                q[j + 3:j + 6] = th * (1.0 - 2.0 * math.pi / a) - self.ref[i, 3:6]
-                changed = True
-        if changed:
-            sd.SetODE2Coordinates(q, configuration=exu.ConfigurationType.Current)
-            sd.SetODE2Coordinates(q, configuration=exu.ConfigurationType.StartOfStep)
-            self.n_resets += 1
+            ai = float(np.sqrt(th[i] @ th[i]))
+            q[j + 3:j + 6] = th[i] * (1.0 - 2.0 * math.pi / ai) - self.ref[i, 3:6]
+        sd.SetODE2Coordinates(q, configuration=exu.ConfigurationType.Current)
+        sd.SetODE2Coordinates(q, configuration=exu.ConfigurationType.StartOfStep)
+        self.n_resets += 1
 
 
 class ExudynVehicleAdapter:
@@ -174,6 +174,12 @@ class ExudynVehicleAdapter:
         self._ab_ref = np.array([m.mbs.GetNode(nd)["referenceCoordinates"]
                                  for nd in m.nodes["axlebox"]], float)
         self._ab_y = m.params.geometry.primary_semi_spacing
+        # axlebox a sits on wheelset a // 2, left (+) for even a, at +-primary_semi_spacing
+        na = self._ab_idx.shape[0]
+        self._ab_j3 = self._ab_idx[:, None] + np.arange(3)[None, :]
+        self._ab_ref3 = np.ascontiguousarray(self._ab_ref[:, :3]) if na else np.zeros((0, 3))
+        self._ab_ws = np.arange(na) // 2
+        self._ab_arm = np.where(np.arange(na) % 2 == 0, 1.0, -1.0) * self._ab_y
         self.rotvec_reset = RotationVectorReset(self.idx, self.ref)
         mbs = m.mbs
         self._sd = mbs.systemData
@@ -295,14 +301,9 @@ class ExudynVehicleAdapter:
     def constraint_error(self, ws_pos, ws_rot) -> float:
         """Largest position error of the wheelset-axlebox joints [m] (from the node states)."""
         q = self._sd.GetODE2Coordinates()
-        err = 0.0
-        for a in range(self._ab_idx.shape[0]):
-            i = a // 2
-            sg = 1.0 if a % 2 == 0 else -1.0
-            pa = self._ab_ref[a, :3] + q[self._ab_idx[a]:self._ab_idx[a] + 3]
-            pw = ws_pos[i] + sg * self._ab_y * ws_rot[i][:, 1]
-            err = max(err, float(np.abs(pa - pw).max()))
-        return err
+        pa = self._ab_ref3 + q[self._ab_j3]
+        pw = ws_pos[self._ab_ws] + self._ab_arm[:, None] * ws_rot[self._ab_ws, :, 1]
+        return float(np.abs(pa - pw).max()) if pa.size else 0.0
 
     def coupler_forces(self) -> np.ndarray:
         """Tension of the couplers between coaches (n_coaches - 1,) [N], + pulling."""

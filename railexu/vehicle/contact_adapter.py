@@ -28,17 +28,19 @@ class RailexuWheelContact:
     contact : railexu.contact.forces.WheelRailContact, with one pair per wheel in wheel order
     e0 : float, tape-circle half distance [m]
     r0 : float, nominal rolling radius [m]
+    adaptive_scan : bool, at the first Newton iterate of a step scan only the wheels whose
+        pose relative to the rail changed by more than their last scan's margin allows
+        (``full="auto"`` of :meth:`railexu.contact.forces.WheelRailContact.evaluate`; the
+        others are refined locally); False scans every wheel at every step
     """
 
-    def __init__(self, contact, e0: float, r0: float):
+    def __init__(self, contact, e0: float, r0: float, adaptive_scan: bool = True):
         self.c = contact
+        self.adaptive_scan = bool(adaptive_scan)
         self.e0 = float(e0)
         self.r0 = float(r0)
         self._core = cf.evaluate_wheels_core
         self._static, self._tail = contact.core_args()
-        self._iq = np.array([cf.O_Q, cf.O_Y, cf.O_X])
-        self._O_ACTIVE = cf.O_ACTIVE
-        self._O_DELTA = cf.O_DELTA
         nw = contact.n_wheels
         self.qyx = np.zeros((nw, 3))
         self.n_active = np.zeros(nw, np.int64)
@@ -57,16 +59,17 @@ class RailexuWheelContact:
                  rail_omega, full: bool = True):
         """Trial evaluation; returns ``(out_wheel (n,12), qyx (n,3), n_active (n,))``.
 
-        ``full`` scans the whole wheel profiles; ``False`` refines the contact points of the
-        last evaluation locally (later Newton iterates of one time step).
+        The inputs are C-contiguous float arrays, one row per wheel (the coupler's working
+        arrays; :meth:`railexu.contact.forces.WheelRailContact.evaluate` is the checked entry
+        point). ``full`` scans the whole wheel profiles (adaptively, with ``adaptive_scan``);
+        ``False`` refines the contact points of the last evaluation locally (later Newton
+        iterates of one time step). The returned
+        arrays are overwritten by the next evaluation.
         """
-        c = np.ascontiguousarray
-        self.c.ctl[0] = 0.0 if full else 1.0
-        self._core(*self._static, c(ws_pos), c(ws_rot), c(ws_vel), c(ws_omega), c(rail_pos),
-                   c(rail_frame), c(rail_vel), c(rail_omega), *self._tail)
-        reg = self.c.out_reg
-        self.qyx = reg[:, :, self._iq].sum(axis=1)
-        self.n_active = ((reg[:, :, self._O_ACTIVE] > 0) & (reg[:, :, self._O_DELTA] > 0)).sum(axis=1)
+        self.c.ctl[0] = cf.scan_mode("auto" if (full and self.adaptive_scan) else full)
+        self._core(*self._static, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame,
+                   rail_vel, rail_omega, *self._tail)
+        cf.wheel_summary_core(self.c.out_reg, self.qyx, self.n_active)
         return self.c.out_wheel, self.qyx, self.n_active
 
     def commit(self) -> None:
@@ -80,7 +83,8 @@ class RailexuWheelContact:
 
 def default_wheel_contact(geometry, params: VehicleParameters, model=None, n_scan: int = 64,
                           wheel_profile=None, rail_profile=None,
-                          max_points: int = 3, n_wheelsets: int | None = None) -> RailexuWheelContact:
+                          max_points: int = 3, n_wheelsets: int | None = None,
+                          adaptive_scan: bool = True) -> RailexuWheelContact:
     """S1002 on 60E1, Iberian wheelset with the vehicle's rolling radius, 2 wheels per wheelset.
 
     Parameters
@@ -94,6 +98,8 @@ def default_wheel_contact(geometry, params: VehicleParameters, model=None, n_sca
     wheel_profile, rail_profile : Profile or None (S1002, 60E1)
     max_points : int, largest number of contact points per wheel, in [1, 8]
     n_wheelsets : int or None, wheelsets of the vehicle or train (None: ``params.n_wheelsets``)
+    adaptive_scan : bool, the adaptive rescan at the first iterate of a step
+        (:class:`RailexuWheelContact`)
     """
     r0 = params.geometry.wheel_radius
     gauge = getattr(getattr(geometry, "layout", None), "gauge", 1.668)
@@ -105,4 +111,4 @@ def default_wheel_contact(geometry, params: VehicleParameters, model=None, n_sca
     ch = float(geometry.layout.crown_height)
     n = params.n_wheelsets if n_wheelsets is None else int(n_wheelsets)
     wrc = WheelRailContact([pl, pr] * n, model=model, crown_height=ch)
-    return RailexuWheelContact(wrc, e0=wg.e0, r0=r0)
+    return RailexuWheelContact(wrc, e0=wg.e0, r0=r0, adaptive_scan=adaptive_scan)
