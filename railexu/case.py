@@ -175,6 +175,10 @@ class TrainSpec:
         check_range("train.coupler_damping", self.coupler_damping, 0.0, None, "N s/m")
 
 
+#: the full contact search at the first Newton iterate of a step
+CONTACT_SCANS = ("adaptive", "every_step")
+
+
 @dataclass(frozen=True)
 class RunSpec:
     """``[run]``: the stretch travelled and the time integration."""
@@ -188,6 +192,10 @@ class RunSpec:
                               "(the S1002 flange height: flange climb)", "m")
     max_lateral: float = _f(0.060, "lateral offset of a wheelset from the centreline that stops the run", "m")
     max_lift_time: float = _f(0.5, "time a wheel may run without contact before the run stops", "s")
+    contact_scan: str = _f("adaptive", "full contact search at the first Newton iterate of a "
+                           "step: 'adaptive' (only wheels whose pose relative to the rail changed "
+                           "by more than their last scan's margin allows) or 'every_step'", "-",
+                           choices=CONTACT_SCANS)
 
     def __post_init__(self):
         if not self.s_end > self.s_begin:
@@ -205,6 +213,7 @@ class RunSpec:
         check_positive("run.max_rise", self.max_rise, "m")
         check_positive("run.max_lateral", self.max_lateral, "m")
         check_positive("run.max_lift_time", self.max_lift_time, "s")
+        check_choice("run.contact_scan", self.contact_scan, CONTACT_SCANS)
 
 
 IRREGULARITY_SOURCES = ("none", "spectrum", "file")

@@ -118,7 +118,8 @@ def build_contact(case: Case, geometry, vparams):
     """
     model = ContactModel(**case.contact)   # validated when the case was read
     n = train_layout(vparams, build_train(case)).n_wheelsets
-    return default_wheel_contact(geometry, vparams, model=model, n_wheelsets=n)
+    return default_wheel_contact(geometry, vparams, model=model, n_wheelsets=n,
+                                 adaptive_scan=case.run.contact_scan == "adaptive")
 
 
 def _versions() -> dict:

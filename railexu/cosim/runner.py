@@ -326,7 +326,7 @@ def run_vehicle(geometry, params: VehicleParameters | None = None, speed: float 
     if newton_tol is None:
         newton_tol = 1e-4 if contact_jacobian else 1e-6
     ss = solver_settings(dt, t_end, spectral_radius, newton_tol,
-                         jacobian_update_per_step=contact_jacobian)
+                         jacobian_updates="eager" if contact_jacobian else "exudyn")
     n_steps = ss.timeIntegration.numberOfSteps
     bar = ProgressBar(n_steps, dt) if progress else None
     model, coup = make_vehicle(geometry, params, speed, s_start, rail_provider, contact, limits,
