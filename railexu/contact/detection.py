@@ -93,7 +93,11 @@ gauges, inclinations 0, 1/40, 1/20), against a dense scan.
 
 Within the Newton iterations of one time step, :func:`detect_local_core`
 refines the points of that step's scan locally (Brent on a bracket about each
-point, no scan), which is several times cheaper.
+point, no scan), which is several times cheaper; two refined points are merged
+into one region only where the gap is negative at samples (``JOIN_SAMPLE``
+apart) all the way between them and at the neck, the scan's rule. The adaptive
+rescan of :mod:`railexu.contact.forces` refines the points of the last scan
+over several steps while the scan's margin (:func:`detect_scan_core`) allows.
 """
 from __future__ import annotations
 
