@@ -29,7 +29,7 @@ from railexu.cosim.flexible import FlexibleRails
 from railexu.cosim.interfaces import WheelLayout
 from railexu.geometry import Alignment, RailLayout, TrackGeometry
 from railexu.track import TrackModel, TrackParameters
-from railexu.vehicle.rigid import CentrelineTable
+
 
 G = 9.81
 P_WHEEL = 72950.0            # static wheel load [N] (the paper's 145.9 kN axle load)
@@ -131,7 +131,7 @@ def _run(track, dt, t_end, v, dz0=0.0):
         z_ = r.rail.frame[0][:, 2]
         rec["delta"].append(float((r.rail.pos[0] + contact.ch * z_ - r.wheel_pos[0]) @ z_) + R0)
 
-    cl = CentrelineTable(tg)
+    cl = tg.alignment.kernel_data
     coup = Coupler(rails, contact, cl, WheelLayout(1), np.array([S0]), dt, drive=None,
                    limits=None, recorders=[recorder])
     veh = OneMass()

@@ -85,7 +85,8 @@ class Coupler:
     ----------
     rails : RailProvider, rigid or flexible rails (``sections``; ``advance`` if they move)
     contact : ContactEvaluator, batched contact of all wheels
-    centreline : CentrelineTable, for wheelset arc lengths, lateral offsets and yaw angles
+    centreline : CentrelineData, the design centreline (``alignment.kernel_data``), for wheelset
+        arc lengths, lateral offsets and yaw angles
     layout : WheelLayout, the wheels of the vehicle or train
     s_ws0 : array (n_wheelsets,), initial arc lengths of the wheelsets [m]
     dt : float or None, time step of vehicle and rails [s] (None: set later, before the first

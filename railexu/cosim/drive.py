@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from .._validate import check_nonnegative, check_positive
-from ..vehicle.rigid import CentrelineTable, hermite_table_eval, project_core
+from ..geometry.centreline import CentrelineData, centreline_eval, centreline_project
 
 __all__ = ["SpeedDrive"]
 
@@ -24,7 +24,7 @@ class SpeedDrive:
 
     Parameters
     ----------
-    centreline : CentrelineTable
+    centreline : CentrelineData, the design centreline (``alignment.kernel_data``)
     mass : float, total driven mass ``M`` [kg]
     speed : float, target speed [m/s]; 0 disables the drive
     s0 : float, initial arc length of the driven car body [m]
@@ -35,7 +35,7 @@ class SpeedDrive:
     force_value : float, the last drive force along the tangent [N]
     """
 
-    def __init__(self, centreline: CentrelineTable, mass: float, speed: float, s0: float,
+    def __init__(self, centreline: CentrelineData, mass: float, speed: float, s0: float,
                  frequency: float = 0.3):
         check_nonnegative("speed", speed, "m/s")
         check_positive("drive_frequency", frequency, "Hz")
@@ -54,10 +54,10 @@ class SpeedDrive:
         """Global drive force on the car body [N] at position ``p`` [m], velocity ``v`` [m/s],
         time ``t`` [s]."""
         c = self.centre
-        project_core(c.s0, c.ds, c.P, c.D, c.F, p[None, :], self.s_cb, 2)
+        centreline_project(*c, p[None, :], self.s_cb, 2)
         pc = np.empty(3)
         fr = np.empty((3, 3))
-        hermite_table_eval(c.s0, c.ds, c.P, c.D, c.F, self.s_cb[0], pc, fr)
+        centreline_eval(*c, self.s_cb[0], pc, fr)
         tg = fr[:, 0]
         sdot = float(v @ tg)
         f = (self.k * (self.s_cb0 + self.speed * t - self.s_cb[0])

@@ -1,7 +1,8 @@
 """Wheel kinematics on the design centreline: the contact kinematics part of the coupler.
 
 From the wheelset poses, :class:`WheelKinematics` computes per wheelset the arc length on the
-centreline (Newton projection on the tabulated centreline from the previous estimate), the
+centreline (Newton projection from the previous estimate,
+:func:`~railexu.geometry.centreline.centreline_project`), the
 lateral offset ``y`` (+ left) and the angle of attack (yaw of the axle against the centreline
 frame, + counter-clockwise seen from above), and per wheel ``k = 2 i + side`` the arc length
 ``s_w = s_ws + sign e0 (e_y . t)`` and the tape-circle centre ``x_ws + sign e0 e_y``
@@ -14,28 +15,33 @@ import math
 import numba
 import numpy as np
 
-from ..vehicle.rigid import CentrelineTable, hermite_table_eval, project_core
+from ..geometry.centreline import CentrelineData, centreline_eval, centreline_project
 
 __all__ = ["WheelKinematics", "kinematics_core"]
 
 
 @numba.njit(cache=True)
-def kinematics_core(s0, ds, P, D, F, pos, rot, s_ws, e0, s_wheel, y_ws, aoa, wheel_pos):
+def kinematics_core(stations, curvature, grade, cant, heading, cant_base, grid, position, tangent,
+                    pos, rot, s_ws, e0, s_wheel, y_ws, aoa, wheel_pos):
     """Projection of the wheelsets, wheel arc lengths, lateral offset and angle of attack.
 
     Parameters
     ----------
-    s0, ds, P, D, F : the centreline table (:class:`~railexu.vehicle.rigid.CentrelineTable`)
+    stations, curvature, grade, cant, heading, cant_base, grid, position, tangent :
+        the design centreline, ``*data`` of a
+        :class:`~railexu.geometry.centreline.CentrelineData` [m, 1/m, -, m, rad, m, m, m, -]
     pos, rot : ndarray (n, 3), (n, 3, 3), wheelset centres [m] and rotation matrices
     s_ws : ndarray (n,), in: previous arc lengths, out: arc lengths of the wheelsets [m]
     e0 : float, tape-circle half distance [m]
     s_wheel, y_ws, aoa, wheel_pos : outputs (2n,) [m], (n,) [m], (n,) [rad], (2n, 3) [m]
     """
-    project_core(s0, ds, P, D, F, pos, s_ws, 2)
+    centreline_project(stations, curvature, grade, cant, heading, cant_base, grid, position,
+                       tangent, pos, s_ws, 2)
     pc = np.empty(3)
     fr = np.empty((3, 3))
     for i in range(pos.shape[0]):
-        hermite_table_eval(s0, ds, P, D, F, s_ws[i], pc, fr)
+        centreline_eval(stations, curvature, grade, cant, heading, cant_base, grid, position,
+                        tangent, s_ws[i], pc, fr)
         yy = 0.0
         ey_l = 0.0
         ey_t = 0.0
@@ -59,7 +65,7 @@ class WheelKinematics:
 
     Parameters
     ----------
-    centreline : CentrelineTable, the design centreline
+    centreline : CentrelineData, the design centreline (``alignment.kernel_data``)
     e0 : float, tape-circle half distance [m]
     s_ws0 : array (n,), initial arc lengths of the wheelsets (projection start) [m]
 
@@ -68,7 +74,7 @@ class WheelKinematics:
     s_ws, y_ws, aoa : ndarray (n,) [m, m, rad]; s_wheel : (2n,) [m]; wheel_pos : (2n, 3) [m]
     """
 
-    def __init__(self, centreline: CentrelineTable, e0: float, s_ws0):
+    def __init__(self, centreline: CentrelineData, e0: float, s_ws0):
         self.centre = centreline
         self.e0 = float(e0)
         self.s_ws = np.array(s_ws0, float)
@@ -80,6 +86,5 @@ class WheelKinematics:
 
     def update(self, ws_pos: np.ndarray, ws_rot: np.ndarray) -> None:
         """Update all outputs from the wheelset centres ``(n,3)`` [m] and rotations ``(n,3,3)``."""
-        c = self.centre
-        kinematics_core(c.s0, c.ds, c.P, c.D, c.F, ws_pos, ws_rot, self.s_ws, self.e0,
+        kinematics_core(*self.centre, ws_pos, ws_rot, self.s_ws, self.e0,
                         self.s_wheel, self.y_ws, self.aoa, self.wheel_pos)

@@ -15,15 +15,16 @@ import numpy as np
 
 from ..channels import SIDES, channel_names
 from ..contact import forces as _cf
+from ..geometry.centreline import centreline_eval
 from ..vehicle.parameters import G_ACC
 from ..vehicle.adapter import rotvec_matrix_core as _rodrigues
-from ..vehicle.rigid import hermite_table_eval
 
 __all__ = ["ChannelRecorder", "ProgressBar", "CompileNotice", "standard_channels_core"]
 
 
 @numba.njit(cache=True)
-def standard_channels_core(s0, ds, P, D, F, s_wheel, out_wheel, reg, idx, cb_ref, q_cb, w_cb,
+def standard_channels_core(stations, curvature, grade, cant, heading, cant_base, grid, position,
+                           tangent, s_wheel, out_wheel, reg, idx, cb_ref, q_cb, w_cb,
                            qtt_cb, g, x_row, cb_row, qtp, ytp, tg, acc):
     """Channels of the standard quantities at one accepted step (numba).
 
@@ -43,7 +44,9 @@ def standard_channels_core(s0, ds, P, D, F, s_wheel, out_wheel, reg, idx, cb_ref
 
     Parameters
     ----------
-    s0, ds, P, D, F : the centreline table (:class:`~railexu.vehicle.rigid.CentrelineTable`)
+    stations, curvature, grade, cant, heading, cant_base, grid, position, tangent :
+        the design centreline, ``*data`` of a
+        :class:`~railexu.geometry.centreline.CentrelineData` [m, 1/m, -, m, rad, m, m, m, -]
     s_wheel : ndarray (n,), wheel arc lengths [m]
     out_wheel : ndarray (n, 12), contact outputs per wheel (force on the wheelset first)
     reg : ndarray (n, n_points, OUT), contact-point outputs
@@ -59,7 +62,8 @@ def standard_channels_core(s0, ds, P, D, F, s_wheel, out_wheel, reg, idx, cb_ref
     pc = np.empty(3)
     fr = np.empty((3, 3))
     for k in range(s_wheel.shape[0]):
-        hermite_table_eval(s0, ds, P, D, F, s_wheel[k], pc, fr)
+        centreline_eval(stations, curvature, grade, cant, heading, cant_base, grid, position,
+                        tangent, s_wheel[k], pc, fr)
         a = 0.0
         b = 0.0
         for m in range(3):
@@ -105,7 +109,8 @@ class ChannelRecorder:
 
     Parameters
     ----------
-    centreline : CentrelineTable, the design centreline (track-plane channels)
+    centreline : CentrelineData, the design centreline (``alignment.kernel_data``; track-plane
+        channels)
     standard : bool, record the track-plane, wear-number and car-body channels (they need the
         vehicle's car-body states, ``record.vehicle.carbody_states()``)
 
@@ -188,7 +193,7 @@ class ChannelRecorder:
         x_row, cb_row = self._rows
         c = self.centre
         qtp, ytp, tg, acc = self._out
-        standard_channels_core(c.s0, c.ds, c.P, c.D, c.F, rec.s_wheel, rec.out_wheel, reg,
+        standard_channels_core(*c, rec.s_wheel, rec.out_wheel, reg,
                                self._std_idx, cb_ref, q_cb, w_cb, qtt_cb, G_ACC, x_row, cb_row,
                                qtp, ytp, tg, acc)
         if not has_reg:

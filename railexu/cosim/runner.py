@@ -40,7 +40,7 @@ from ..vehicle.adapter import ExudynVehicleAdapter
 from ..vehicle.jacobian import ContactJacobian
 from ..vehicle.model import build_vehicle
 from ..vehicle.parameters import TrainParameters, VehicleParameters
-from ..vehicle.rigid import CentrelineTable, RigidRails
+from ..vehicle.rigid import RigidRails
 from ..vehicle.run import curving_offsets, solver_settings
 from .coupler import Coupler
 from .drive import SpeedDrive
@@ -239,7 +239,7 @@ def make_vehicle(geometry, params: VehicleParameters, speed: float, s_start: flo
             qs.apply(model, drop)
     jac = ContactJacobian(model, geometry.alignment) if contact_jacobian else None
     model.mbs.Assemble()
-    cl = CentrelineTable(geometry)
+    cl = geometry.alignment.kernel_data
     M = params.total_mass * (1 if train is None else train.n_coaches)
     drive = SpeedDrive(cl, M, speed, model.s_bodies["carbody"][0], drive_frequency)
     channels = ChannelRecorder(cl)

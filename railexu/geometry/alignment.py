@@ -17,71 +17,25 @@ For a 500 m circle with a 2 m grid the interpolation error is of the order of
 Frames follow :mod:`railexu.conventions`: ``A_c = [t, l, n]`` with ``l`` the
 left lateral direction in the canted running plane, rolled about ``t`` by
 ``phi_c = -asin(h / d)`` (``d = cant_base``).
+
+The diagrams and the table are the alignment's :class:`~railexu.geometry.centreline.CentrelineData`
+(``kernel_data``); positions, frames and projections are evaluated by the numba kernels of
+:mod:`railexu.geometry.centreline`, which the co-simulation's hot paths call directly.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 
 from .._validate import (ParameterError, check_finite, check_increasing,
                          check_positive)
+from .centreline import (CentrelineData, centreline_frames, centreline_headings,
+                         centreline_positions, centreline_project, centreline_seed)
 
 __all__ = ["Alignment", "case_study_alignment", "roll_frames"]
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(6)
-
-
-@numba.njit(cache=True)
-def _project_kernel(p, s_out, guess, has_guess, st, k, gr, psi_n, gs, gr_tab, gt_tab, n_iter):
-    """Closest-point arc lengths (Newton on (p - r(s)) . t(s) = 0), numba."""
-    n_t = gs.size
-    s_min, s_max = st[0], st[-1]
-    for q in range(p.shape[0]):
-        if has_guess:
-            s = min(max(guess[q], s_min), s_max)
-        else:
-            best = 1e300
-            s = s_min
-            for j in range(n_t):
-                d2 = ((p[q, 0] - gr_tab[j, 0]) ** 2 + (p[q, 1] - gr_tab[j, 1]) ** 2
-                      + (p[q, 2] - gr_tab[j, 2]) ** 2)
-                if d2 < best:
-                    best = d2
-                    s = gs[j]
-        for _ in range(n_iter):
-            i = np.searchsorted(st, s, side="right") - 1
-            i = min(max(i, 0), st.size - 2)
-            L = st[i + 1] - st[i]
-            x = s - st[i]
-            dk = (k[i + 1] - k[i]) / L
-            psi = psi_n[i] + k[i] * x + 0.5 * dk * x * x
-            kk = k[i] + dk * x
-            g = gr[i] + (gr[i + 1] - gr[i]) / L * x
-            cth = np.sqrt(1.0 - g * g)
-            j = np.searchsorted(gs, s, side="right") - 1
-            j = min(max(j, 0), n_t - 2)
-            h = gs[j + 1] - gs[j]
-            y = (s - gs[j]) / h
-            y2 = y * y
-            y3 = y2 * y
-            h00 = 2 * y3 - 3 * y2 + 1
-            h10 = (y3 - 2 * y2 + y) * h
-            h01 = -2 * y3 + 3 * y2
-            h11 = (y3 - y2) * h
-            c = np.cos(psi)
-            sn = np.sin(psi)
-            d0 = p[q, 0] - (h00 * gr_tab[j, 0] + h10 * gt_tab[j, 0] + h01 * gr_tab[j + 1, 0]
-                            + h11 * gt_tab[j + 1, 0])
-            d1 = p[q, 1] - (h00 * gr_tab[j, 1] + h10 * gt_tab[j, 1] + h01 * gr_tab[j + 1, 1]
-                            + h11 * gt_tab[j + 1, 1])
-            d2 = p[q, 2] - (h00 * gr_tab[j, 2] + h10 * gt_tab[j, 2] + h01 * gr_tab[j + 1, 2]
-                            + h11 * gt_tab[j + 1, 2])
-            f = d0 * c * cth + d1 * sn * cth + d2 * g
-            df = -1.0 + kk * (-d0 * sn + d1 * c)
-            s = min(max(s - f / df, s_min), s_max)
-        s_out[q] = s
 
 
 def roll_frames(frames: np.ndarray, phi: np.ndarray) -> np.ndarray:
@@ -131,7 +85,7 @@ class Alignment:
     cant_base: float = 1.740
     min_radius: float = 150.0
     table_step: float = 2.0
-    _tab: dict = field(default=None, init=False, repr=False, compare=False)
+    _data: CentrelineData = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         st = check_increasing("stations", self.stations, "m")
@@ -175,7 +129,7 @@ class Alignment:
         for k, a in arrs.items():
             object.__setattr__(self, k, a.copy())
         object.__setattr__(self, "start", tuple(float(x) for x in start))
-        object.__setattr__(self, "_tab", self._build_table())
+        object.__setattr__(self, "_data", self._build_data())
 
     # ------------------------------------------------------------------ construction
     @classmethod
@@ -200,21 +154,37 @@ class Alignment:
         """A straight, level track from ``s_min`` to ``s_max`` [m]."""
         return cls(stations=[s_min, s_max], curvature=[0, 0], cant=[0, 0], grade=[0, 0], **kw)
 
-    def _build_table(self) -> dict:
-        st = self.stations
+    def _build_data(self) -> CentrelineData:
+        st, k = self.stations, self.curvature
+        psi_n = self.heading + np.concatenate([[0.0], np.cumsum(0.5 * (k[:-1] + k[1:]) * np.diff(st))])
+        diag = (st, k, self.grade, self.cant, psi_n, float(self.cant_base))
         grid = [st[:1]]
         for a, b in zip(st[:-1], st[1:]):
             m = max(1, int(np.ceil((b - a) / self.table_step)))
             grid.append(np.linspace(a, b, m + 1)[1:])
         g = np.concatenate(grid)
-        # Gauss-Legendre integration of the tangent on each grid interval
+        # Gauss-Legendre integration of the exact tangent on each grid interval
         a, b = g[:-1], g[1:]
         mid, half = 0.5 * (a + b), 0.5 * (b - a)
-        sq = mid[:, None] + half[:, None] * _GL_X[None, :]
-        tq = self._tangent(sq.ravel()).reshape(sq.shape + (3,))
+        sq = (mid[:, None] + half[:, None] * _GL_X[None, :]).ravel()
+        fq = np.empty((sq.size, 3, 3))
+        centreline_frames(*diag, sq, fq)
+        tq = fq[:, :, 0].reshape(a.size, _GL_X.size, 3)
         inc = half[:, None] * np.einsum("q,iqk->ik", _GL_W, tq)
         pos = np.vstack([np.zeros(3), np.cumsum(inc, axis=0)]) + np.asarray(self.start)
-        return {"s": g, "r": pos, "t": self._tangent(g)}
+        fg = np.empty((g.size, 3, 3))
+        centreline_frames(*diag, g, fg)
+        return CentrelineData(*diag, grid=g, position=np.ascontiguousarray(pos),
+                              tangent=np.ascontiguousarray(fg[:, :, 0]))
+
+    @property
+    def kernel_data(self) -> CentrelineData:
+        """The centreline arrays for the kernels of :mod:`railexu.geometry.centreline`.
+
+        Numba code and hot paths call e.g. ``centreline_eval(*alignment.kernel_data, s, pos,
+        frame)``; :meth:`position`, :meth:`frame` and :meth:`project` use the same kernels.
+        """
+        return self._data
 
     # ------------------------------------------------------------------ diagrams
     @property
@@ -276,46 +246,26 @@ class Alignment:
         ----------
         s : float or array_like, arc length [m]
         """
-        return self._heading(self._s(s))
-
-    def _heading(self, s: np.ndarray) -> np.ndarray:
-        st, k = self.stations, self.curvature
-        L = np.diff(st)
-        psi_nodes = self.heading + np.concatenate([[0.0], np.cumsum(0.5 * (k[:-1] + k[1:]) * L)])
-        i = np.clip(np.searchsorted(st, s, side="right") - 1, 0, st.size - 2)
-        x = s - st[i]
-        dk = (k[i + 1] - k[i]) / L[i]
-        return psi_nodes[i] + k[i] * x + 0.5 * dk * x * x
-
-    def _tangent(self, s: np.ndarray) -> np.ndarray:
-        psi = self._heading(s)
-        g = np.interp(s, self.stations, self.grade)
-        cth = np.sqrt(1.0 - g * g)
-        return np.stack([np.cos(psi) * cth, np.sin(psi) * cth, g], axis=-1)
+        s = np.ascontiguousarray(self._s(s))
+        out = np.empty(s.size)
+        centreline_headings(*self._data[:5], s, out)
+        return out
 
     # ------------------------------------------------------------------ geometry
     def position(self, s) -> np.ndarray:
         """Centreline position ``r_c(s)`` [m], shape (n, 3).
 
+        Cubic Hermite interpolant of the table (exact tangents at the grid points).
+
         Parameters
         ----------
         s : float or array_like, arc length [m]
         """
-        return self._position(self._s(s))
-
-    def _position(self, s: np.ndarray) -> np.ndarray:
-        tab = self._tab
-        g = tab["s"]
-        i = np.clip(np.searchsorted(g, s, side="right") - 1, 0, g.size - 2)
-        h = (g[i + 1] - g[i])[:, None]
-        x = (s - g[i])[:, None] / h
-        x2, x3 = x * x, x * x * x
-        h00 = 2 * x3 - 3 * x2 + 1
-        h10 = x3 - 2 * x2 + x
-        h01 = -2 * x3 + 3 * x2
-        h11 = x3 - x2
-        return (h00 * tab["r"][i] + h10 * h * tab["t"][i]
-                + h01 * tab["r"][i + 1] + h11 * h * tab["t"][i + 1])
+        s = np.ascontiguousarray(self._s(s))
+        out = np.empty((s.size, 3))
+        d = self._data
+        centreline_positions(d.grid, d.position, d.tangent, s, out)
+        return out
 
     def tangent(self, s) -> np.ndarray:
         """Exact unit tangent ``t(s)``, shape (n, 3).
@@ -324,26 +274,22 @@ class Alignment:
         ----------
         s : float or array_like, arc length [m]
         """
-        return self._tangent(self._s(s))
+        return np.ascontiguousarray(self.frame(s)[:, :, 0])
 
     def frame(self, s) -> np.ndarray:
         """Centreline frames ``A_c(s) = [t, l, n]`` (columns), shape (n, 3, 3).
 
-        ``l`` is rolled by ``phi_c = -asin(h/d)`` out of the horizontal plane.
+        ``l`` is rolled by ``phi_c = -asin(h/d)`` out of the horizontal plane
+        (:mod:`railexu.geometry.centreline`).
 
         Parameters
         ----------
         s : float or array_like, arc length [m]
         """
-        s = self._s(s)
-        psi = self._heading(s)
-        g = np.interp(s, self.stations, self.grade)
-        cth = np.sqrt(1.0 - g * g)
-        t = np.stack([np.cos(psi) * cth, np.sin(psi) * cth, g], axis=-1)
-        l0 = np.stack([-np.sin(psi), np.cos(psi), np.zeros_like(psi)], axis=-1)
-        n0 = np.cross(t, l0)
-        A = np.stack([t, l0, n0], axis=-1)
-        return roll_frames(A, self.cant_roll(s))
+        s = np.ascontiguousarray(self._s(s))
+        out = np.empty((s.size, 3, 3))
+        centreline_frames(*self._data[:6], s, out)
+        return out
 
     def cant_roll(self, s) -> np.ndarray:
         """Roll of the running plane ``phi_c = -asin(h/d)`` [rad].
@@ -359,8 +305,8 @@ class Alignment:
 
         Seeds from the nearest table point (brute force over the table, or
         ``s_guess``), then Newton on the tangent condition
-        ``(p - r(s)) . t(s) = 0``; the result is clipped to ``[s_min, s_max]``.
-        numba-compiled (about 1-2 us per call for a few points with a guess).
+        ``(p - r(s)) . t(s) = 0``; the result is clipped to ``[s_min, s_max]``
+        (:func:`~railexu.geometry.centreline.centreline_project`).
 
         Parameters
         ----------
@@ -375,22 +321,14 @@ class Alignment:
         p = np.atleast_2d(np.asarray(points, dtype=float))
         if p.shape[-1] != 3:
             raise ParameterError(f"points has shape {p.shape}: must be (n, 3) [m]")
-        tab = self._tab
-        if "psi_n" not in tab:
-            st, k = self.stations, self.curvature
-            tab["psi_n"] = self.heading + np.concatenate(
-                [[0.0], np.cumsum(0.5 * (k[:-1] + k[1:]) * np.diff(st))])
         p = np.ascontiguousarray(p)
         out = np.empty(p.shape[0])
         if s_guess is None:
-            guess, has = out, False
+            centreline_seed(*self._data, p, out)
         else:
-            guess = np.array(np.broadcast_to(np.asarray(s_guess, dtype=float), (p.shape[0],)), dtype=float)
-            has = True
-        _project_kernel(p, out, guess, has, self.stations, self.curvature, self.grade, tab["psi_n"],
-                        tab["s"], tab["r"], tab["t"], int(n_iter))
-        s = out
-        return s
+            out[:] = np.broadcast_to(np.asarray(s_guess, dtype=float), (p.shape[0],))
+        centreline_project(*self._data, p, out, int(n_iter))
+        return out
 
 
 def case_study_alignment(**kw) -> Alignment:

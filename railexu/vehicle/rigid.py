@@ -1,14 +1,11 @@
-"""Rigid (undeformable) rails and a fast centreline table for the vehicle coupling.
+"""Rigid (undeformable) rails for the vehicle coupling.
 
 :class:`RigidRails` implements the :class:`~railexu.cosim.interfaces.RailProvider` protocol
 from a :class:`~railexu.geometry.TrackGeometry`: the rail cross-section centres and rail frames
 are tabulated once on a fine grid in ``s`` and interpolated in a numba kernel (cubic Hermite
 for positions using the tabulated tangent, linear + Gram-Schmidt for frames). Velocities and
-angular velocities are zero.
-
-:class:`CentrelineTable` does the same for the design centreline ``r_c(s)``, ``A_c(s)`` and
-projects points on it (arc length of a wheelset) by Newton iterations from the previous
-estimate: ``s <- s + (p - r(s)).t(s) / (1 - (p - r(s)).t'(s))``.
+angular velocities are zero. (The design centreline itself is evaluated and projected on by
+the kernels of :mod:`railexu.geometry.centreline`.)
 """
 from __future__ import annotations
 
@@ -17,7 +14,7 @@ import numpy as np
 
 from .._validate import ParameterError, check_positive
 
-__all__ = ["RigidRails", "CentrelineTable", "hermite_table_eval", "project_core"]
+__all__ = ["RigidRails", "hermite_table_eval"]
 
 
 @numba.njit(cache=True)
@@ -79,43 +76,6 @@ def _sections_core(s0, ds, P, D, F, side, s, pos, frame):
         hermite_table_eval(s0, ds, P[side[i]], D[side[i]], F[side[i]], s[i], pos[i], frame[i])
 
 
-@numba.njit(cache=True)
-def project_core(s0, ds, P, D, F, points, s, n_iter):
-    """Arc lengths of points on a tabulated curve by Newton from ``s`` (in place, numba).
-
-    Parameters
-    ----------
-    s0, ds, P, D, F : table (see :func:`hermite_table_eval`)
-    points : ndarray (k, 3), points [m]
-    s : ndarray (k,), initial estimates, overwritten by the projections [m]
-    n_iter : int, Newton iterations
-    """
-    pos = np.empty(3)
-    fr = np.empty((3, 3))
-    pos2 = np.empty(3)
-    fr2 = np.empty((3, 3))
-    h = 0.01
-    smax = s0 + ds * (P.shape[0] - 1)
-    for i in range(points.shape[0]):
-        si = s[i]
-        for _ in range(n_iter):
-            hermite_table_eval(s0, ds, P, D, F, si, pos, fr)
-            hermite_table_eval(s0, ds, P, D, F, si + h, pos2, fr2)
-            f = 0.0
-            df = 0.0
-            for k in range(3):
-                d = points[i, k] - pos[k]
-                f += d * fr[k, 0]
-                df += d * (fr2[k, 0] - fr[k, 0]) / h
-            df -= 1.0
-            si = si - f / df
-            if si < s0:
-                si = s0
-            if si > smax:
-                si = smax
-        s[i] = si
-
-
 def _table(fun_pos, fun_frame, s_min, s_max, ds):
     n = int(np.ceil((s_max - s_min) / ds)) + 1
     s = np.minimum(s_min + ds * np.arange(n), s_max)
@@ -130,55 +90,6 @@ def _table(fun_pos, fun_frame, s_min, s_max, ds):
     D = np.stack([Dr, Dl], axis=1)
     return s, np.ascontiguousarray(fun_pos(s)), np.ascontiguousarray(D), \
         np.ascontiguousarray(fun_frame(s))
-
-
-class CentrelineTable:
-    """Tabulated design centreline for fast numba lookups and projections.
-
-    Parameters
-    ----------
-    geometry : TrackGeometry or Alignment, the track
-    s_min, s_max : float or None, range of the table [m] (None: whole alignment)
-    ds : float, table step [m]
-    """
-
-    def __init__(self, geometry, s_min: float | None = None, s_max: float | None = None,
-                 ds: float = 0.1):
-        al = geometry.alignment if hasattr(geometry, "alignment") else geometry
-        check_positive("ds", ds, "m")
-        s_min = al.s_min if s_min is None else max(float(s_min), al.s_min)
-        s_max = al.s_max if s_max is None else min(float(s_max), al.s_max)
-        if s_max <= s_min:
-            raise ParameterError(f"s_max = {s_max:.6g} must exceed s_min = {s_min:.6g} [m]")
-        self.alignment = al
-        self.s, self.P, self.D, self.F = _table(al.position, al.frame, s_min, s_max, ds)
-        self.s0, self.ds = float(self.s[0]), float(ds)
-
-    @property
-    def s_min(self) -> float:
-        """First tabulated arc length [m]."""
-        return float(self.s[0])
-
-    @property
-    def s_max(self) -> float:
-        """Last tabulated arc length [m]."""
-        return float(self.s[-1])
-
-    def eval(self, s) -> tuple[np.ndarray, np.ndarray]:
-        """Positions (k,3) [m] and frames (k,3,3) ``[t, l, n]`` at ``s`` (k,)."""
-        s = np.atleast_1d(np.asarray(s, float))
-        pos = np.empty((s.size, 3))
-        fr = np.empty((s.size, 3, 3))
-        side = np.zeros(s.size, np.int64)
-        _sections_core(self.s0, self.ds, self.P[None], self.D[None], self.F[None], side, s, pos, fr)
-        return pos, fr
-
-    def project(self, points, s_guess, n_iter: int = 2) -> np.ndarray:
-        """Arc lengths of points (k,3) from guesses (k,) [m] (Newton on the table)."""
-        p = np.ascontiguousarray(np.atleast_2d(points), float)
-        s = np.array(np.broadcast_to(np.asarray(s_guess, float), (p.shape[0],)))
-        project_core(self.s0, self.ds, self.P, self.D, self.F, p, s, int(n_iter))
-        return s
 
 
 class RigidRails:
