@@ -117,10 +117,10 @@ def _transition():
 def test_transition_frame_against_position_and_diagrams():
     """Clothoid transition: the tangent column equals the central difference of the position
     (integrated table vs closed-form heading, away from the stations where the grade and
-    curvature have kinks; < 1e-7, the derivative error of the cubic Hermite table
-    ``h^3 max|r| / 96 ~ 3e-8`` with ``r ~ 3 kappa kappa'`` and h = 2 m), ``t . e_z = g(s)`` and ``l . e_z =
-    sin(phi_c) cos(theta) = -(h/d) sqrt(1 - g^2)`` with the design diagrams ``g, h`` linear
-    in ``s``, the frames orthonormal and right-handed."""
+    curvature have kinks; < 1e-7, the derivative error of the cubic Hermite table, about
+    ``h^3 max|r''''| / 96 ~ 3e-8`` with ``|r''''| ~ 3 kappa kappa'`` and h = 2 m);
+    ``t . e_z = g(s)`` and ``l . e_z = sin(phi_c) cos(theta) = -(h/d) sqrt(1 - g^2)`` with the
+    design diagrams ``g, h`` linear in ``s``; the frames orthonormal and right-handed."""
     al = _transition()
     data = al.kernel_data
     s = np.linspace(1.0, 199.0, 397)

@@ -156,7 +156,9 @@ class Alignment:
 
     def _build_data(self) -> CentrelineData:
         st, k = self.stations, self.curvature
-        psi_n = self.heading + np.concatenate([[0.0], np.cumsum(0.5 * (k[:-1] + k[1:]) * np.diff(st))])
+        # heading at the stations: the exact integral of the piecewise linear curvature
+        psi_n = self.heading + np.concatenate(
+            [[0.0], np.cumsum(0.5 * (k[:-1] + k[1:]) * np.diff(st))])
         diag = (st, k, self.grade, self.cant, psi_n, float(self.cant_base))
         grid = [st[:1]]
         for a, b in zip(st[:-1], st[1:]):

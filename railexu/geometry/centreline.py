@@ -3,12 +3,13 @@
 An :class:`~railexu.geometry.alignment.Alignment` owns one :class:`CentrelineData`
 (``alignment.kernel_data``): its design diagrams and its position table as plain arrays. The
 kernels here take those arrays first, so numba code and hot paths call them as
-``centreline_eval(*data, s, pos, frame)``; the :class:`Alignment` methods ``position``,
-``frame``, ``tangent`` and ``project`` call the same kernels (one definition of the maths).
+``centreline_eval(*data, s, pos, frame)``; the alignment's methods ``position``, ``frame``,
+``tangent`` and ``project`` call the same kernels (one definition of the maths).
 
 On the station interval ``i`` (``x = s - s_i``, ``L = s_{i+1} - s_i``) the curvature ``kappa``,
 the grade ``g`` and the cant ``h`` are linear in ``x`` and the heading is exactly quadratic,
-``psi = psi_i + kappa_i x + (kappa_{i+1} - kappa_i) x^2 / (2 L)``. With ``cos theta = sqrt(1 - g^2)``
+``psi = psi_i + kappa_i x + (kappa_{i+1} - kappa_i) x^2 / (2 L)``. With
+``cos theta = sqrt(1 - g^2)``
 
 * ``t = [cos psi cos theta, sin psi cos theta, g]`` (unit tangent, ``s`` the 3-D arc length),
 * ``l0 = [-sin psi, cos psi, 0]``, ``n0 = t x l0 = [-g cos psi, -g sin psi, cos theta]``,
