@@ -20,6 +20,17 @@ multibody model, contact and creep forces the run integrates. It is found by a s
    offsets follow the static contact approach of the real rails (flexible track: the deflected
    rails), so the wheels start in contact with the real rails.
 
+The pre-run is solved like a run, with the contact's stiffness and damping in the Newton
+Jacobian (and the run's Newton tolerance). Without them (modified Newton, tolerance 1e-6) the
+pre-run spent about 9 contact evaluations per step in the relaxed iterations of
+:class:`~railexu.cosim.coupler.NewtonRelaxation`, and whether the leading wheelset then settled
+on the flange or kept chattering depended on round-off: the same curve start (s = 268 m in the
+paper's curve) ended with a residual lateral wheelset velocity of 3e-5 m/s or 0.04 m/s and a
+start transient of 1.06 or up to 7 times the steady wheel forces, depending on the table steps
+of the centreline and rails. With the contact Jacobian it ended at 3e-5 m/s and 1.06 for each
+of the centreline table steps tried (0.5, 1 and 2 m), in 13 s instead of 32 s of wall time
+(2 s pre-run).
+
 A start on straight, level track (zero curvature and cant under every body) needs no pre-run:
 the centred, static state is its equilibrium. A start early in a transition (the curvature under
 the wheelsets varying by more than 30 % of its largest value) keeps the linear sprung-body
@@ -199,8 +210,7 @@ def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_l
                                  "secondary.cz": damping_factor * params.secondary.cz})
     run_vehicle(geo_u, pre, speed=speed, s_start=s0, s_end=s0 + speed * duration, dt=dt,
                 rail_provider=RigidRails(geo_u), progress=False, contact=contact,
-                quasi_static_start="linear", recorders=(keep,), contact_jacobian=False,
-                newton_tol=1e-6)
+                quasi_static_start="linear", recorders=(keep,))
     model = grab["m"]
     mbs = model.mbs
     OV = exu.OutputVariableType

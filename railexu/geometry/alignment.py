@@ -18,9 +18,10 @@ Frames follow :mod:`railexu.conventions`: ``A_c = [t, l, n]`` with ``l`` the
 left lateral direction in the canted running plane, rolled about ``t`` by
 ``phi_c = -asin(h / d)`` (``d = cant_base``).
 
-The diagrams and the table are the alignment's :class:`~railexu.geometry.centreline.CentrelineData`
-(``kernel_data``); positions, frames and projections are evaluated by the numba kernels of
-:mod:`railexu.geometry.centreline`, which the co-simulation's hot paths call directly.
+The diagrams and the table are the alignment's
+:class:`~railexu.geometry.centreline.CentrelineData` (``kernel_data``); positions, frames and
+projections are evaluated by the numba kernels of :mod:`railexu.geometry.centreline`, which
+the co-simulation's hot paths call directly.
 """
 from __future__ import annotations
 
