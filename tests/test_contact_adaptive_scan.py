@@ -16,7 +16,8 @@ import pytest
 
 from railexu._validate import ParameterError
 from railexu.contact.detection import F_ACTIVE, WheelRailPair
-from railexu.contact.forces import (O_ACTIVE, O_DELTA, O_REGION, O_UW, RESCAN_MAX_STEPS, SCAN_AGE,
+from railexu.contact.forces import (O_ACTIVE, O_DELTA, O_REGION, O_UW, RESCAN_FRACTION,
+                                    RESCAN_MAX_STEPS, RESCAN_PROFILE_LEVER, SCAN_AGE, SCAN_MARGIN,
                                     ContactModel, WheelRailContact)
 from railexu.contact.geometry import WheelsetGeometry, rail_centre_distance
 from railexu.contact.profiles import rail_60e1, s1002
@@ -126,3 +127,91 @@ def test_adaptive_scan_rescans_after_a_jump_and_rejects_bad_modes():
     assert np.all(c.out_reg[:, 0, F_ACTIVE] > 0)
     with pytest.raises(ParameterError, match="full = 'sometimes'"):
         c.evaluate(*_pose(0.0, 0.0, z), rp, rf, zero, zero, full="sometimes")
+
+
+def _n_loaded(reg):
+    return ((reg[:, :, O_ACTIVE] > 0) & (reg[:, :, O_DELTA] > 0)).sum(axis=1)
+
+
+@pytest.mark.parametrize("later", ["check", False])
+def test_later_iterates_find_a_contact_that_appears_within_the_step(later):
+    """The Newton iterates of a time step move the wheelset; a contact that appears between the
+    first iterate and the converged pose must be found in that step.
+
+    Steps along a drift towards the left flange (3 -> 8 mm, yaw 1 mrad), each with three
+    iterates moving 0.6 mm laterally within the step (0, 0.3, 0.6 mm: more than the 0.5 mm
+    within which the scan keeps near-contact candidates): the first adaptive
+    (``full="auto"``), the later ones ``"check"`` (the adaptive test, not counted). Reference:
+    the full scan at the converged (last) pose of every step. With ``"check"`` the loaded
+    points agree at every step; refining the later iterates only locally (``False``) misses the
+    flange where it appears within a step, so the test tells the two apart."""
+    rp, rf = _rails()
+    zero = np.zeros((2, 3))
+    full, auto = _contact(), _contact()
+    z = R0 - 5e-5
+    mismatches, flange_steps = 0, 0
+    for y in np.arange(3.0e-3, 8.0e-3, 2.0e-5):
+        for jump, mode in ((0.0, "auto"), (3e-4, later), (6e-4, later)):
+            args = (*_pose(y + jump, 1e-3, z), rp, rf, zero, zero)
+            _, reg_a = auto.evaluate(*args, full=mode)
+        _, reg_f = full.evaluate(*args, full=True)
+        if np.any((reg_f[0, :, O_DELTA] > 0) & (reg_f[0, :, O_REGION] > 0.5)):
+            flange_steps += 1
+        mismatches += int(np.any(_n_loaded(reg_a) != _n_loaded(reg_f)))
+        full.commit()
+        auto.commit()
+    assert flange_steps > 10, "the flange never came into contact: the test lost its purpose"
+    if later == "check":
+        assert mismatches == 0
+    else:
+        assert mismatches > 0, "local refinement of later iterates found every onset: no teeth"
+
+
+def _pose_rolled(y, yaw, z, roll):
+    pos, rot, vel, om = _pose(y, yaw, z)
+    c, s = math.cos(roll), math.sin(roll)
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    return pos, np.array([Rx @ r for r in rot]), vel, om
+
+
+def test_the_scan_margin_bounds_the_pose_change_brute_force():
+    """The guarantee the adaptive search rests on, by brute force: after a full scan with
+    margin ``m``, a pose change whose bound ``|dy| + |dz| + L (|dyaw| + |droll|)`` stays
+    below ``RESCAN_FRACTION m`` leaves the set of loaded points to the local refinement.
+
+    Along a drift towards the left flange (3 -> 8 mm in 5 um, yaw 1 mrad,
+    where tread and flange-root contacts meet and split), each pose is scanned, then moved
+    by 95 % of the allowed bound along each of the eight directions +-y, +-z, +-yaw, +-roll
+    (the rail frames are inclined 1/20, so a lateral move changes the relative offsets by
+    ``|cos a| + |sin a|`` of it); the local refinement from the scan's rows must load as many
+    points per wheel as a full scan of the moved pose. Two minima of one interference
+    region split when the neck between them opens, so the margin of a joined region includes
+    the depth of its neck."""
+    rp, rf = _rails()
+    zero = np.zeros((2, 3))
+    base, full = _contact(), _contact()
+    z = R0 - 5e-5
+    a = math.atan(1 / 20)
+    gain = abs(math.cos(a)) + abs(math.sin(a))
+    lever = WheelsetGeometry.standard(R0).e0 + R0 + RESCAN_PROFILE_LEVER
+    checked, two_point, bad = 0, 0, []
+    for y in np.arange(3.0e-3, 8.0e-3, 5.0e-6):
+        P = (y, 1e-3, z, 0.0)
+        base.evaluate(*_pose_rolled(*P), rp, rf, zero, zero, full=True)
+        m = base.scan[:, SCAN_MARGIN].min()
+        two_point += int(np.any(_n_loaded(base.out_reg) >= 2))
+        lin = 0.95 * RESCAN_FRACTION * m / gain
+        ang = 0.95 * RESCAN_FRACTION * m / lever
+        for dP in ((lin, 0, 0, 0), (-lin, 0, 0, 0), (0, 0, lin, 0), (0, 0, -lin, 0),
+                   (0, ang, 0, 0), (0, -ang, 0, 0), (0, 0, 0, ang), (0, 0, 0, -ang)):
+            Q = tuple(p + d for p, d in zip(P, dP))
+            args = (*_pose_rolled(*Q), rp, rf, zero, zero)
+            base.evaluate(*_pose_rolled(*P), rp, rf, zero, zero, full=True)
+            _, reg_l = base.evaluate(*args, full=False)
+            _, reg_f = full.evaluate(*args, full=True)
+            checked += 1
+            if np.any(_n_loaded(reg_l) != _n_loaded(reg_f)):
+                bad.append((round(y * 1e3, 3), dP, _n_loaded(reg_l).tolist(),
+                            _n_loaded(reg_f).tolist()))
+    assert two_point > 10, "no two-point contact on the path: the test lost its purpose"
+    assert not bad, (len(bad), checked, bad[:5])

@@ -573,7 +573,8 @@ def detect_scan_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0,
         ``out`` (a candidate beyond the row count, or one whose row could not be filled), at
         most ``REFINE_GAP`` (minima with larger sampled gaps are no candidates); 0 if such a
         minimum interferes; for two minima of one interference region (only the deeper is
-        reported) half their difference in depth. A contact that the rows do not track cannot appear before the
+        reported) half their difference in depth, or the depth of the neck between them if
+        smaller (the region splits into two contacts when the neck opens). A contact that the rows do not track cannot appear before the
         wheel-rail gap changes by about this much (the adaptive rescan of
         :mod:`railexu.contact.forces`).
     """
@@ -655,13 +656,15 @@ def detect_scan_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0,
                 if joined:
                     # the samples say one region: the largest gap between the two refined
                     # minima (golden-section search of the neck) decides
-                    joined = _neck_gap(fk, fc, tk, tc, rk, rc, rscan, rbox, sgn, e0, r0, wheel_pos,
-                                       ey, e1, e2, xi, eta, zeta, rail_pos, res, cu[nc - 1], x,
-                                       cv[nc - 1]) < 0.0
+                    neck = _neck_gap(fk, fc, tk, tc, rk, rc, rscan, rbox, sgn, e0, r0, wheel_pos,
+                                     ey, e1, e2, xi, eta, zeta, rail_pos, res, cu[nc - 1], x,
+                                     cv[nc - 1])
+                    joined = neck < 0.0
                 if joined:
                     # the region keeps its deepest minimum: the other one takes over once
-                    # their depths cross (each gap changes by the pose bound at most)
-                    margin = min(margin, 0.5 * abs(fx - cg[nc - 1]))
+                    # their depths cross (each gap changes by the pose bound at most), and
+                    # the region splits into two contacts once its neck opens
+                    margin = min(margin, 0.5 * abs(fx - cg[nc - 1]), -neck)
                     if fx < cg[nc - 1]:
                         cu[nc - 1] = x
                         cg[nc - 1] = fx
