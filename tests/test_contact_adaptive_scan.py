@@ -133,40 +133,6 @@ def _n_loaded(reg):
     return ((reg[:, :, O_ACTIVE] > 0) & (reg[:, :, O_DELTA] > 0)).sum(axis=1)
 
 
-@pytest.mark.parametrize("later", ["check", False])
-def test_later_iterates_find_a_contact_that_appears_within_the_step(later):
-    """The Newton iterates of a time step move the wheelset; a contact that appears between the
-    first iterate and the converged pose must be found in that step.
-
-    Steps along a drift towards the left flange (3 -> 8 mm, yaw 1 mrad), each with three
-    iterates moving 0.6 mm laterally within the step (0, 0.3, 0.6 mm: more than the 0.5 mm
-    within which the scan keeps near-contact candidates): the first adaptive
-    (``full="auto"``), the later ones ``"check"`` (the adaptive test, not counted). Reference:
-    the full scan at the converged (last) pose of every step. With ``"check"`` the loaded
-    points agree at every step; refining the later iterates only locally (``False``) misses the
-    flange where it appears within a step, so the test tells the two apart."""
-    rp, rf = _rails()
-    zero = np.zeros((2, 3))
-    full, auto = _contact(), _contact()
-    z = R0 - 5e-5
-    mismatches, flange_steps = 0, 0
-    for y in np.arange(3.0e-3, 8.0e-3, 2.0e-5):
-        for jump, mode in ((0.0, "auto"), (3e-4, later), (6e-4, later)):
-            args = (*_pose(y + jump, 1e-3, z), rp, rf, zero, zero)
-            _, reg_a = auto.evaluate(*args, full=mode)
-        _, reg_f = full.evaluate(*args, full=True)
-        if np.any((reg_f[0, :, O_DELTA] > 0) & (reg_f[0, :, O_REGION] > 0.5)):
-            flange_steps += 1
-        mismatches += int(np.any(_n_loaded(reg_a) != _n_loaded(reg_f)))
-        full.commit()
-        auto.commit()
-    assert flange_steps > 10, "the flange never came into contact: the test lost its purpose"
-    if later == "check":
-        assert mismatches == 0
-    else:
-        assert mismatches > 0, "local refinement of later iterates found every onset: no teeth"
-
-
 def _pose_rolled(y, yaw, z, roll):
     pos, rot, vel, om = _pose(y, yaw, z)
     c, s = math.cos(roll), math.sin(roll)

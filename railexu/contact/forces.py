@@ -65,10 +65,7 @@ point in the rail frame, yaw and roll of the axle), ``|dy| + |dz| + L (|d yaw| +
 bounds it, ``L = e0 + r0 + RESCAN_PROFILE_LEVER``. In the adaptive mode a wheel is refined
 locally while that bound since its last scan stays below ``RESCAN_FRACTION`` of the margin,
 for at most ``RESCAN_MAX_STEPS`` evaluations; otherwise, and after a local refinement that
-lost a point or saw one leave its bracket, it is scanned again. The later Newton iterates
-of a step use the same test without counting evaluations (``MODE_CHECK``, ``full="check"``):
-a contact that appears while the iteration moves the wheel within the step is found in that
-step, at the converged pose, and not one step late.
+lost a point or saw one leave its bracket, it is scanned again.
 
 Record layouts (float64)
 ------------------------
@@ -109,7 +106,7 @@ __all__ = [
     "O_C23", "O_FLAGS", "O_NORMAL", "O_V",
     "FLAG_KALKER_CLIPPED", "FLAG_LOW_SPEED", "FLAG_HERTZ_FAILED", "FLAG_CURVATURE_LIMITED",
     "evaluate_wheel_core", "evaluate_wheels_core", "flange_normal_force", "scan_mode",
-    "MODE_SCAN", "MODE_LOCAL", "MODE_AUTO", "MODE_CHECK", "RESCAN_FRACTION", "RESCAN_MAX_STEPS",
+    "MODE_SCAN", "MODE_LOCAL", "MODE_AUTO", "RESCAN_FRACTION", "RESCAN_MAX_STEPS",
     "RESCAN_PROFILE_LEVER", "SCAN_N",
 ]
 
@@ -119,9 +116,7 @@ MATCH_DISTANCE = 3e-3
 #: half-width of the local refinement bracket inside a step's Newton iterations [m]
 LOCAL_HALF_WIDTH = 1.5e-3
 #: ``ctl[0]`` modes of :func:`evaluate_wheel_core`: full scan, local refinement, adaptive
-#: (first iterate of a step: counts the evaluations since the last scan), adaptive check
-#: (later iterates: the same test, not counted)
-MODE_SCAN, MODE_LOCAL, MODE_AUTO, MODE_CHECK = 0, 1, 2, 3
+MODE_SCAN, MODE_LOCAL, MODE_AUTO = 0, 1, 2
 #: adaptive mode: fraction of a scan's margin that the bound on the change of the relative
 #: wheel-rail pose may use up before the wheel is scanned again [-]
 RESCAN_FRACTION = 0.25
@@ -582,8 +577,7 @@ def evaluate_wheel_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0, crown_
     min_ratio : float, smallest curvature-sum ratio min(A,B)/max(A,B) kept [-]
     ctl : ndarray (2,), ``[mode, half_width]``: mode ``MODE_SCAN`` (0) full scan,
         ``MODE_LOCAL`` (1) local refinement of the points in ``det`` (bracket half-width [m]),
-        ``MODE_AUTO`` (2) the adaptive choice between the two (module docstring),
-        ``MODE_CHECK`` (3) the same choice without counting the evaluation (later iterates)
+        ``MODE_AUTO`` (2) the adaptive choice between the two (module docstring)
     scan_w : ndarray (SCAN_N,), the wheel's scan state (``SCAN_*``; read and updated in
         every mode: a full scan stores its margin, a local refinement that loses a point or
         sees one leave its bracket clears it)
@@ -611,15 +605,14 @@ def evaluate_wheel_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0, crown_
         pz += d * rail_frame[i, 2]
         yaw += ws_rot[i, 1] * rail_frame[i, 0]
         roll += ws_rot[i, 1] * rail_frame[i, 2]
-    if mode == MODE_AUTO or mode == MODE_CHECK:
+    if mode == MODE_AUTO:
         lever = e0 + r0 + RESCAN_PROFILE_LEVER
         bound = (abs(py - scan_w[SCAN_Y]) + abs(pz - scan_w[SCAN_Z])
                  + lever * (abs(yaw - scan_w[SCAN_YAW]) + abs(roll - scan_w[SCAN_ROLL])))
         if (scan_w[SCAN_MARGIN] > 0.0 and scan_w[SCAN_AGE] < RESCAN_MAX_STEPS
                 and bound < RESCAN_FRACTION * scan_w[SCAN_MARGIN]):
-            if mode == MODE_AUTO:
-                scan_w[SCAN_AGE] += 1.0
             mode = MODE_LOCAL
+            scan_w[SCAN_AGE] += 1.0
         else:
             mode = MODE_SCAN
     if mode == MODE_LOCAL:
@@ -839,12 +832,11 @@ def _pack(arrs, width_extra=()):
 
 def scan_mode(full) -> float:
     """``ctl[0]`` of :func:`evaluate_wheel_core` for ``full``: True (``MODE_SCAN``), False
-    (``MODE_LOCAL``), ``"auto"`` (``MODE_AUTO``) or ``"check"`` (``MODE_CHECK``)."""
+    (``MODE_LOCAL``) or ``"auto"`` (``MODE_AUTO``)."""
     if isinstance(full, str):
-        if full not in ("auto", "check"):
-            raise ParameterError(f"full = {full!r} is invalid: must be True, False, 'auto' or "
-                                 f"'check'")
-        return float(MODE_AUTO if full == "auto" else MODE_CHECK)
+        if full != "auto":
+            raise ParameterError(f"full = {full!r} is invalid: must be True, False or 'auto'")
+        return float(MODE_AUTO)
     return float(MODE_SCAN if full else MODE_LOCAL)
 
 
@@ -955,8 +947,7 @@ class WheelRailContact:
         full : bool or "auto", scan the whole wheel profiles (True), refine the points of
             the last evaluation locally (False: later Newton iterates of the same time step),
             or ``"auto"``: scan only the wheels whose pose relative to the rail changed by
-            more than allowed since their last scan, refine the others (module docstring);
-            ``"check"`` the same for the later iterates of a step (not counted)
+            more than allowed since their last scan, refine the others (module docstring)
 
         Returns
         -------

@@ -31,9 +31,7 @@ class RailexuWheelContact:
     adaptive_scan : bool, at the first Newton iterate of a step scan only the wheels whose
         pose relative to the rail changed by more than their last scan's margin allows
         (``full="auto"`` of :meth:`railexu.contact.forces.WheelRailContact.evaluate`; the
-        others are refined locally; the later iterates apply the same test, so a contact that
-        appears within the step is found in that step); False scans every wheel at the first
-        iterate of every step and refines the points locally on the later ones
+        others are refined locally); False scans every wheel at every step
     """
 
     def __init__(self, contact, e0: float, r0: float, adaptive_scan: bool = True):
@@ -68,10 +66,7 @@ class RailexuWheelContact:
         iterates of one time step). The returned
         arrays are overwritten by the next evaluation.
         """
-        if self.adaptive_scan:
-            self.c.ctl[0] = cf.scan_mode("auto" if full else "check")
-        else:
-            self.c.ctl[0] = cf.scan_mode(full)
+        self.c.ctl[0] = cf.scan_mode("auto" if (full and self.adaptive_scan) else full)
         self._core(*self._static, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame,
                    rail_vel, rail_omega, *self._tail)
         cf.wheel_summary_core(self.c.out_reg, self.qyx, self.n_active)
