@@ -35,7 +35,8 @@ the whole case; ``--track-end`` overrides ``track.s_end`` to measure the depende
 track length; ``--set`` overrides any case key (as ``railexu run --set``); ``--out DIR``
 writes the run directories ``DIR/new`` and ``DIR/old`` (``results.npz``, ``summary.json``;
 compare them with ``benchmarks/compare_runs.py DIR/old DIR/new``). The table is printed and
-the figures are written as JSON (``--json``, default ``bench_cosim.json``).
+the figures are written as JSON (``--json``; by default ``DIR/bench.json`` with ``--out DIR``,
+otherwise none).
 """
 from __future__ import annotations
 
@@ -205,7 +206,8 @@ def main(argv=None) -> int:
                     help="override a case key (JSON value), e.g. run.dt=1e-4")
     ap.add_argument("--only", choices=("new", "old"), default=None)
     ap.add_argument("--out", default=None, help="write the run directories OUT/new and OUT/old")
-    ap.add_argument("--json", default="bench_cosim.json")
+    ap.add_argument("--json", default=None,
+                    help="write the figures as JSON (default OUT/bench.json with --out, else none)")
     a = ap.parse_args(argv)
     ov = {}
     if a.quick:
@@ -228,7 +230,10 @@ def main(argv=None) -> int:
         results["old"] = r
     print(f"case {a.case} overrides {ov}")
     print(_table(results))
-    Path(a.json).write_text(json.dumps({"case": a.case, "overrides": ov, "results": results}, indent=1))
+    path = a.json if a.json is not None else (None if out is None else out / "bench.json")
+    if path is not None:
+        Path(path).write_text(json.dumps({"case": a.case, "overrides": ov, "results": results},
+                                         indent=1))
     return 0
 
 

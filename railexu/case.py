@@ -177,6 +177,9 @@ class TrainSpec:
 
 #: the full contact search at the first Newton iterate of a step
 CONTACT_SCANS = ("adaptive", "every_step")
+#: the rail state the vehicle sees during a step on a flexible track: the last track state
+#: (the paper's forward stepping) or its secant extrapolation to the end of the step
+RAIL_PREDICTORS = ("none", "secant")
 
 
 @dataclass(frozen=True)
@@ -196,6 +199,10 @@ class RunSpec:
                            "step: 'adaptive' (only wheels whose pose relative to the rail changed "
                            "by more than their last scan's margin allows) or 'every_step'", "-",
                            choices=CONTACT_SCANS)
+    rail_predictor: str = _f("none", "rail state the vehicle sees during a step on a flexible "
+                             "track: 'none' the last track state (the paper's forward stepping, "
+                             "first order in dt) or 'secant' its extrapolation 2 u_n - u_(n-1) "
+                             "to the end of the step", "-", choices=RAIL_PREDICTORS)
 
     def __post_init__(self):
         if not self.s_end > self.s_begin:
@@ -214,6 +221,7 @@ class RunSpec:
         check_positive("run.max_lateral", self.max_lateral, "m")
         check_positive("run.max_lift_time", self.max_lift_time, "s")
         check_choice("run.contact_scan", self.contact_scan, CONTACT_SCANS)
+        check_choice("run.rail_predictor", self.rail_predictor, RAIL_PREDICTORS)
 
 
 IRREGULARITY_SOURCES = ("none", "spectrum", "file")

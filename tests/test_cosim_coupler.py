@@ -105,10 +105,10 @@ def track():
     return tg, TrackModel.build(tg, p, "S2", 0.0, 60.0), p
 
 
-def _run(track, dt, t_end, v, dz0=0.0):
+def _run(track, dt, t_end, v, dz0=0.0, predictor="none"):
     """Integrate the one-mass vehicle through the coupler; returns (t, z, Q, w_rail) arrays."""
     tg, model, p = track
-    rails = FlexibleRails(model, dt)
+    rails = FlexibleRails(model, dt, predictor=predictor)
     # static start: the track under the two static wheel loads, the mass at the Hertz approach
     f = np.array([[0.0, 0.0, -P_WHEEL]] * 2)
     rails.static_equilibrium(np.array([0, 1]), np.array([S0, S0]), f, np.zeros((2, 3)))
@@ -225,3 +225,46 @@ def test_order_of_convergence_in_dt(track):
         p = np.log2(np.array(e[:-1]) / np.array(e[1:]))
         print(key, "errors", e, "observed orders", p)
         assert np.all((p > 0.7) & (p < 1.3)), (key, e, p)
+
+
+def test_secant_rail_predictor_order_in_dt(track):
+    """The rail predictor ``"secant"`` (the vehicle sees the rails at ``2 u_n - u_(n-1)``)
+    against the paper's scheme (``"none"``, the rails of the last track step), on a bounce that
+    stays in contact (the mass pressed 20 um below its static height at 20 m/s, 25 ms), errors
+    at dt = 1e-4, 5e-5, 2.5e-5 s against a run at dt/32 = 3.125e-6 s (max over the common time
+    grid). Measured here: the contact force's error with the secant is 0.60, 0.42, 0.36 of the
+    paper scheme's, its order 1.54 and 1.36 (paper scheme 1.03, 1.11); the mass height's error
+    stays first order for both (orders 1.04-1.10): a second first-order error of the coupling,
+    not the rail's lag, remains. Asserted: the secant's force error at most 0.7 of the paper
+    scheme's at every dt and its observed order above 1.25, both heights' orders in 0.7..1.3."""
+    v, T, dz0 = 20.0, 0.025, -2e-5
+    dts = [1e-4, 5e-5, 2.5e-5]
+    ref, _, _ = _run(track, dts[0] / 32, T, v, dz0, predictor="secant")
+    assert ref["Q"].min() > 0.2 * MASS * G         # in contact all the time (smooth)
+    assert np.ptp(ref["Q"]) > 0.4 * MASS * G       # and dynamic
+    tc = np.arange(1, int(round(T / dts[0])) + 1) * dts[0]
+    j = np.searchsorted(ref["t"], tc - 1e-12)
+    errs = {}
+    for pred in ("none", "secant"):
+        errs[pred] = {"z": [], "Q": []}
+        for dt in dts:
+            r, _, _ = _run(track, dt, T, v, dz0, predictor=pred)
+            i = np.searchsorted(r["t"], tc - 1e-12)
+            for key in ("z", "Q"):
+                errs[pred][key].append(float(np.max(np.abs(r[key][i] - ref[key][j]))))
+
+    def order(e):
+        return np.log2(np.array(e[:-1]) / np.array(e[1:]))
+    for pred in ("none", "secant"):
+        print(pred, {k: (e, order(e)) for k, e in errs[pred].items()})
+        assert np.all((order(errs[pred]["z"]) > 0.7) & (order(errs[pred]["z"]) < 1.3))
+    ratio = np.array(errs["secant"]["Q"]) / np.array(errs["none"]["Q"])
+    assert np.all(ratio < 0.7), ratio
+    assert np.all(order(errs["secant"]["Q"]) > 1.25), errs["secant"]["Q"]
+
+
+def test_rail_predictor_is_checked(track):
+    """An unknown predictor is refused by name."""
+    from railexu._validate import ParameterError
+    with pytest.raises(ParameterError, match="predictor"):
+        FlexibleRails(track[1], 1e-4, predictor="quadratic")

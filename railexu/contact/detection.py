@@ -107,7 +107,7 @@ from dataclasses import dataclass, field
 import numba
 import numpy as np
 
-from .._validate import ParameterError, check_choice, check_range
+from .._validate import ParameterError, check_range
 from ..conventions import side_sign as _side_sign
 from .geometry import WheelsetGeometry
 from .profiles import Profile

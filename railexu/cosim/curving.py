@@ -186,7 +186,6 @@ def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_l
     check_positive("damping_factor", damping_factor, "-")
     check_positive("speed", speed, "m/s")
     al = geometry.alignment
-    g = params.geometry
     x = np.array(params.axle_offsets())
     s_all = np.concatenate([s_lead + x, [s_lead + x.mean()]])
     if _straight_level(al, s_all) or not _uniform(al, s_lead + x):
@@ -215,7 +214,6 @@ def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_l
     mbs = model.mbs
     OV = exu.OutputVariableType
     off, rot, vel, om, sb = {}, {}, {}, {}, {}
-    s_ref = None
     for grp in _GROUPS:
         off[grp], rot[grp], vel[grp], om[grp], sb[grp] = [], [], [], [], []
         for n in model.nodes[grp]:

@@ -18,10 +18,23 @@ Order of accuracy: each subsystem is integrated to second order, but the
 rail state seen by the vehicle lags by one step (``u_n`` used at
 ``t_{n+1}``), an explicit (Gauss-Seidel, vehicle-first) coupling whose
 splitting error is ``O(h)`` per unit time: the scheme is **first-order** in
-``h`` overall. The lag error is small in practice: the rail moves by
-``v_rail h`` (about 1e-7 m at h = 1e-4 s) against a contact interference of
-about 1e-4 m, and the run's convergence in ``h`` is checked by the case
-regression (halving ``h`` changes the curve-window force RMS by < 2 %).
+``h`` overall. The lag is small against the contact interference (the rail
+moves by ``v_rail h``, about 1e-6 m at h = 2e-4 s, against about 1e-4 m), but
+the Hertzian stiffness turns it into force: on the paper's C1 case the
+curve-window RMS of the outer wheel's Q above 10 Hz is 1085, 1115 and 1130 N at
+h = 0.2, 0.1 and 0.05 ms (first order; limit about 1145 N), while the means
+change by less than 0.02 %.
+
+``predictor="secant"`` (a named option; ``"none"`` is the paper's scheme) lets the
+vehicle see the rails at the linear extrapolation of the last two track states,
+``u_{n+1} ~ 2 u_n - u_{n-1}`` (velocities: ``v_n``). The extrapolation of the
+displacement from the last two states, not from ``u_n + h v_n``: the average-
+acceleration Newmark's velocities of the stiff rail modes ring from step to step
+and made that predictor first order again (1189, 1155, 1151 N). With the secant
+the same RMS is 1181 and 1159 N at 0.2 and 0.1 ms (halving the step changes it
+by 1.8 %, against 2.7 % for the paper's scheme); the extrapolation from
+accelerations, ``u_n + h v_n + h^2 a_n / 2``, diverges. It costs one copy of the
+window's displacements per step.
 
 The track is advanced on a moving window (:class:`railexu.fem.WindowedNewmark`)
 that spans the vehicle plus ``margin`` metres on either side; it is moved ahead
@@ -33,7 +46,8 @@ import time
 
 import numpy as np
 
-from .._validate import ParameterError, check_positive
+from .._validate import ParameterError, check_choice, check_positive
+from ..case import RAIL_PREDICTORS
 from ..fem.solvers import static_solve
 from ..fem.window import WindowedNewmark
 from ..track.model import TrackModel
@@ -50,12 +64,19 @@ class FlexibleRails:
     dt : float, time step shared with the vehicle [s]
     margin : float, track length kept moving behind the rear wheel and ahead of the
         leading wheel [m]; the static deflection of the paper's track decays as
-        exp(-1.5 x / m), so 12 m leaves 1e-8 of it outside
+        exp(-1.5 x / m), so 8 m leaves 6e-6 of it outside (on the paper's C1 case 8 m instead
+        of 12 m changes the curve-window RMS of the wheel forces above 10 Hz by 0.03 %, that of
+        the straight window by 0.2 %, for a 12 % cheaper track step)
     chunk : float, extra length ahead by which the window is moved each time [m]
+    predictor : {"none", "secant"}, the rail state the vehicle sees during a step: the last
+        completed track state (the paper's forward stepping) or the secant extrapolation of
+        the last two to the end of the step (module docstring)
     """
 
-    def __init__(self, track: TrackModel, dt: float, margin: float = 12.0, chunk: float = 8.0):
+    def __init__(self, track: TrackModel, dt: float, margin: float = 8.0, chunk: float = 8.0,
+                 predictor: str = "none"):
         check_positive("dt", dt, "s")
+        check_choice("predictor", predictor, RAIL_PREDICTORS)
         check_positive("margin", margin, "m")
         check_positive("chunk", chunk, "m")
         self.track = track
@@ -74,6 +95,22 @@ class FlexibleRails:
         self.track_seconds = 0.0
         self.n_track_steps = 0
         self.s_range = (track.s_lo, track.s_hi)
+        self.predictor = predictor
+        self._seen = (self.u, self.v)   # the rail state the vehicle sees
+        self._u_prev = self.u
+
+    def _extrapolate(self, moved: bool) -> None:
+        """The rail state seen during the next step (``predictor``); only the window's dof
+        move, the held dof outside it are seen as they are."""
+        if self.predictor == "none":
+            self._seen = (self.u, self.v)
+            return
+        up = self._seen[0]
+        if moved or up is self.u:
+            up = self.u.copy()
+        i0, i1 = self.integ.window
+        np.subtract(2.0 * self.u[i0:i1], self._u_prev[i0:i1], out=up[i0:i1])
+        self._seen = (up, self.v)
 
     # ---------------------------------------------------------------- set-up
     def _dof_range(self, s_lo: float, s_hi: float) -> tuple[int, int]:
@@ -106,6 +143,8 @@ class FlexibleRails:
         self.integ.initialise(self.u, self.v, f)
         self._win_s = (lo, hi)
         self.u, self.v = self.integ.u, self.integ.v
+        self._u_prev = self.u.copy()
+        self._extrapolate(True)
         return self.u
 
     # ---------------------------------------------------------------- RailProvider
@@ -121,7 +160,8 @@ class FlexibleRails:
         -------
         position (k,3) [m], frame (k,3,3), velocity (k,3) [m/s], omega (k,3) [rad/s]
         """
-        return self.track.rail_sections_batch(side_idx, s, self.u, self.v, check=False)
+        u, v = self._seen
+        return self.track.rail_sections_batch(side_idx, s, u, v, check=False)
 
     def advance(self, t: float, loads) -> None:
         """Advance the track one step with the vehicle's accepted contact loads.
@@ -137,17 +177,24 @@ class FlexibleRails:
         s = loads.s
         s_min, s_max = float(s.min()), float(s.max())
         lo, hi = self._win_s
+        moved = False
         if s_min - self.margin < lo or s_max + self.margin > hi:
             lo, hi = self._window_for(s_min, s_max)
             self.integ.move(*self._dof_range(lo, hi))
             self._win_s = (lo, hi)
+            moved = True
         if s_min < self.track.s_lo or s_max > self.track.s_hi:
             raise ParameterError(f"a wheel at s = {s_min:.2f}..{s_max:.2f} m left the FE track "
                                  f"[{self.track.s_lo:.2f}, {self.track.s_hi:.2f}] m")
         # the loads enter as a few (dof, value) pairs: no full-length vector, no scan of the
         # dof outside the window
         idx, val = self.track.loads_sparse(loads.sides, s, loads.force, loads.moment, check=False)
+        if self.predictor != "none":
+            i0, i1 = self.integ.window
+            self._u_prev[i0:i1] = self.u[i0:i1]
         self.integ.step_sparse(idx, val)
         self.u, self.v = self.integ.u, self.integ.v
+        if self.predictor != "none":
+            self._extrapolate(moved)
         self.n_track_steps += 1
         self.track_seconds += time.perf_counter() - t0

@@ -224,7 +224,7 @@ def run_case(case: Case | str | Path, out_dir: str | Path | None = None, progres
                 f"run.s_begin/run.s_end = {case.run.s_begin}/{case.run.s_end} m are invalid: the vehicle "
                 f"(rear wheelset {rear:.1f} m) must stay 5 m inside the FE track [{track.s_lo:.1f}, "
                 f"{track.s_hi:.1f}] m (track.s_start/track.s_end)")
-        rails = FlexibleRails(track, dt)
+        rails = FlexibleRails(track, dt, predictor=case.run.rail_predictor)
         rails.static_equilibrium(*_static_rail_loads(geometry, vparams, contact, case.run.s_begin,
                                                      train))
     else:
