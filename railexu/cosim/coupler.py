@@ -11,7 +11,8 @@ One step ``t_n -> t_{n+1} = t_n + dt`` of the reference paper's forward-stepping
     the state of the *last completed track step* (``rails.sections``) -> the contact of all
     wheels in one call (``contact.evaluate``) -> the loads back to the vehicle
     (:meth:`Coupler.write_loads`, the one place where the loads of an iterate are written),
-    with the drive (:class:`~railexu.cosim.drive.SpeedDrive`). Late iterates are relaxed
+    with the drive (:class:`~railexu.cosim.drive.SpeedDrive`, sampled at the step's first
+    evaluated iterate and held on the later ones). Late iterates are relaxed
     (:class:`NewtonRelaxation`). The contact's stiffness and damping, measured by finite
     differences of this evaluation (:meth:`Coupler.contact_jacobian`, every
     ``jacobian_every`` metres), go to the vehicle's Newton Jacobian
@@ -169,6 +170,7 @@ class Coupler:
         self._fresh_step = True
         self._t_prev = 0.0
         self._accepted: RailLoads | None = None
+        self._drive_load = None
         #: distance travelled between measurements of the contact's Jacobian [m] (None: only
         #: where :meth:`update_contact_jacobian` is called)
         self.jacobian_every: float | None = None
@@ -237,8 +239,12 @@ class Coupler:
             F[:, 0:3] += np.asarray(self.external_loads(t), float).reshape(-1, 3)
         drive = None
         if self.drive is not None and self.drive.on:
-            p, v = vehicle.carbody_translation(q, qt)
-            drive = self.drive.force(p, v, t)
+            # the drive is a controller sampled once per step: at the step's first evaluated
+            # iterate, held on the later ones
+            if self._fresh_step or self._drive_load is None:
+                p, v = vehicle.carbody_translation(q, qt)
+                self._drive_load = self.drive.force(p, v, t)
+            drive = self._drive_load
         vehicle.write_loads(F, drive)
 
     def on_iterate(self, vehicle, t: float, newton_it: int, q, qt) -> None:

@@ -5,7 +5,9 @@ the leading car body along the centreline tangent at the body: it acts like the 
 locomotive pulling the vehicle (or train) at constant speed; the wheelsets have no traction
 torque, so their longitudinal creep forces stay small (only the rolling resistance). The gains
 are those of a critically damped oscillator of the whole mass ``M`` at ``f_d``:
-``k_d = M (2 pi f_d)^2``, ``c_d = 2 M (2 pi f_d)``.
+``k_d = M (2 pi f_d)^2``, ``c_d = 2 M (2 pi f_d)``. The coupler samples it once per time step
+(at the step's first evaluated Newton iterate) and holds the force over the step's later
+iterates, as a digital controller would: the loop (0.3 Hz) is slow against the vehicle's step.
 """
 from __future__ import annotations
 

@@ -13,11 +13,47 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from .._validate import check_positive
 
-__all__ = ["InstabilityLimits", "InstabilityMonitor", "SimulationError"]
+__all__ = ["InstabilityLimits", "InstabilityMonitor", "SimulationError", "wheel_checks_core"]
+
+
+@numba.njit(cache=True)
+def wheel_checks_core(wheel_pos, rail_pos, rail_frame, crown_height, r0, n_active, dt,
+                      lift_time, max_rise, max_lift_time, rise):  # pragma: no cover - compiled
+    """Rise and lift time of every wheel; returns the first wheel beyond a limit, or -1.
+
+    Parameters
+    ----------
+    wheel_pos : ndarray (n, 3), tape-circle centres [m]
+    rail_pos : ndarray (n, 3), rail cross-section centres [m]
+    rail_frame : ndarray (n, 3, 3), rail frames, columns xi, eta, zeta
+    crown_height : float, crown above the section centre along zeta [m]
+    r0 : float, nominal rolling radius [m]
+    n_active : ndarray (n,) int64, loaded contact points per wheel
+    dt : float, the step [s]
+    lift_time : ndarray (n,), time without contact so far [s] (updated)
+    max_rise, max_lift_time : float, limits [m, s]
+    rise : ndarray (n,), output: rise of the tape circle above the crown along zeta, minus
+        ``r0`` [m]
+    """
+    first = -1
+    for k in range(wheel_pos.shape[0]):
+        r = 0.0
+        for a in range(3):
+            z = rail_frame[k, a, 2]
+            r += (wheel_pos[k, a] - rail_pos[k, a] - crown_height * z) * z
+        rise[k] = r - r0
+        if n_active[k] == 0:
+            lift_time[k] += dt
+        else:
+            lift_time[k] = 0.0
+        if first < 0 and (rise[k] > max_rise or lift_time[k] > max_lift_time):
+            first = k
+    return first
 
 
 class SimulationError(RuntimeError):
@@ -76,6 +112,7 @@ class InstabilityMonitor:
         self.crown_height = float(crown_height)
         self.stop_reason: str | None = None
         self._lift_time = np.zeros(int(n_wheels))
+        self._rise = np.zeros(int(n_wheels))
 
     def __call__(self, rec) -> None:
         """Check one :class:`~railexu.cosim.interfaces.StepRecord`."""
@@ -89,13 +126,11 @@ class InstabilityMonitor:
         if lim is None:
             return
         rp, rf = rec.rail[0], rec.rail[1]
-        # rise of the tape circle above the crown, along the rail's zeta, minus r0 (all wheels)
-        zeta = rf[:, :, 2]
-        rise = np.einsum("ij,ij->i", rec.wheel_pos - (rp + self.crown_height * zeta), zeta) - self.r0
-        lifted = rec.n_active == 0
-        self._lift_time[lifted] += dt
-        self._lift_time[~lifted] = 0.0
-        for k in np.flatnonzero((rise > lim.max_rise) | (self._lift_time > lim.max_lift_time)):
+        rise = self._rise
+        k = wheel_checks_core(rec.wheel_pos, rp, rf, self.crown_height, self.r0,
+                              np.asarray(rec.n_active, np.int64), dt, self._lift_time,
+                              lim.max_rise, lim.max_lift_time, rise)
+        if k >= 0:
             i, sd = divmod(int(k), 2)
             if rise[k] > lim.max_rise:
                 self.stop_reason = (
