@@ -33,8 +33,10 @@ acceleration Newmark's velocities of the stiff rail modes ring from step to step
 and made that predictor first order again (1189, 1155, 1151 N). With the secant
 the same RMS is 1181 and 1159 N at 0.2 and 0.1 ms (halving the step changes it
 by 1.8 %, against 2.7 % for the paper's scheme); the extrapolation from
-accelerations, ``u_n + h v_n + h^2 a_n / 2``, diverges. It costs one copy of the
-window's displacements per step.
+accelerations, ``u_n + h v_n + h^2 a_n / 2``, diverges. On the S2 and S6 rails it
+is no better (halving the step changes the RMS of Q by 5.7 and 3.5 % with it,
+1.9 and 3.4 % without): there the rails' higher modes, not the lag alone, set the
+error at 0.2 ms. It costs one copy of the window's displacements per step.
 
 The track is advanced on a moving window (:class:`railexu.fem.WindowedNewmark`)
 that spans the vehicle plus ``margin`` metres on either side; it is moved ahead
