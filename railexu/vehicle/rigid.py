@@ -76,9 +76,16 @@ def _sections_core(s0, ds, P, D, F, side, s, pos, frame):
         hermite_table_eval(s0, ds, P[side[i]], D[side[i]], F[side[i]], s[i], pos[i], frame[i])
 
 
-def _table(fun_pos, fun_frame, s_min, s_max, ds):
-    n = int(np.ceil((s_max - s_min) / ds)) + 1
-    s = np.minimum(s_min + ds * np.arange(n), s_max)
+def _grid(s_min, s_max, ds):
+    """A uniform grid from ``s_min`` to ``s_max`` with a step of at most ``ds`` [m]:
+    ``(s (n,), step)`` (:func:`hermite_table_eval` assumes one step for every interval)."""
+    n = max(int(np.ceil((s_max - s_min) / ds - 1e-9)), 1) + 1
+    step = (s_max - s_min) / (n - 1)
+    return np.minimum(s_min + step * np.arange(n), s_max), step
+
+
+def _table(fun_pos, fun_frame, s):
+    s_min, s_max = float(s[0]), float(s[-1])
     h = 1e-4
     f0 = fun_pos(s)
     sp1, sp2 = np.minimum(s + h, s_max), np.minimum(s + 2 * h, s_max)
@@ -103,7 +110,8 @@ class RigidRails:
     ----------
     track_geometry : TrackGeometry, alignment and rail layout
     s_min, s_max : float or None, range of the table [m] (None: whole alignment)
-    ds : float, table step [m] (0.1 m: Hermite position error < 1e-8 m on the case study)
+    ds : float, largest table step [m] (0.1 m: Hermite position error < 1e-8 m on the case
+        study); the step used divides the table's length evenly
     """
 
     def __init__(self, track_geometry, s_min: float | None = None, s_max: float | None = None,
@@ -117,14 +125,15 @@ class RigidRails:
         s_max = al.s_max if s_max is None else min(float(s_max), al.s_max)
         self.geometry = track_geometry
         Ps, Ds, Fs = [], [], []
+        grid, step = _grid(s_min, s_max, ds)
         for side in (0, 1):
             s, P, D, F = _table(lambda x: track_geometry.rail_centre_position(x, side),
-                             lambda x: track_geometry.rail_frame(x, side), s_min, s_max, ds)
+                                lambda x: track_geometry.rail_frame(x, side), grid)
             Ps.append(P)
             Ds.append(D)
             Fs.append(F)
         self.s = s
-        self.s0, self.ds = float(s[0]), float(ds)
+        self.s0, self.ds = float(s[0]), float(step)
         self.P = np.ascontiguousarray(np.stack(Ps))
         self.D = np.ascontiguousarray(np.stack(Ds))
         self.F = np.ascontiguousarray(np.stack(Fs))
