@@ -8,7 +8,8 @@ One step ``t_n -> t_{n+1} = t_n + dt`` of the reference paper's forward-stepping
 (a) **Every Newton iterate of the vehicle** (:meth:`Coupler.on_iterate`): the wheelset poses
     of the iterate (from the vehicle adapter) -> the wheel kinematics on the centreline
     (:class:`~railexu.cosim.kinematics.WheelKinematics`) -> the rail sections at the wheels in
-    the state of the *last completed track step* (``rails.sections``) -> the contact of all
+    the state of the *last completed track step* (``rails.sections``; flexible rails may show
+    it extrapolated to the end of the step, ``run.rail_predictor``) -> the contact of all
     wheels in one call (``contact.evaluate``) -> the loads back to the vehicle
     (:meth:`Coupler.write_loads`, the one place where the loads of an iterate are written),
     with the drive (:class:`~railexu.cosim.drive.SpeedDrive`, sampled at the step's first

@@ -85,6 +85,7 @@ def _grid(s_min, s_max, ds):
 
 
 def _table(fun_pos, fun_frame, s):
+    """Positions (n, 3), one-sided tangents (n, 2, 3) and frames (n, 3, 3) on the grid ``s``."""
     s_min, s_max = float(s[0]), float(s[-1])
     h = 1e-4
     f0 = fun_pos(s)
@@ -95,8 +96,7 @@ def _table(fun_pos, fun_frame, s):
     Dr[-1] = Dl[-1]
     Dl[0] = Dr[0]
     D = np.stack([Dr, Dl], axis=1)
-    return s, np.ascontiguousarray(fun_pos(s)), np.ascontiguousarray(D), \
-        np.ascontiguousarray(fun_frame(s))
+    return np.ascontiguousarray(f0), np.ascontiguousarray(D), np.ascontiguousarray(fun_frame(s))
 
 
 class RigidRails:
@@ -127,13 +127,13 @@ class RigidRails:
         Ps, Ds, Fs = [], [], []
         grid, step = _grid(s_min, s_max, ds)
         for side in (0, 1):
-            s, P, D, F = _table(lambda x: track_geometry.rail_centre_position(x, side),
-                                lambda x: track_geometry.rail_frame(x, side), grid)
+            P, D, F = _table(lambda x: track_geometry.rail_centre_position(x, side),
+                             lambda x: track_geometry.rail_frame(x, side), grid)
             Ps.append(P)
             Ds.append(D)
             Fs.append(F)
-        self.s = s
-        self.s0, self.ds = float(s[0]), float(step)
+        self.s = grid
+        self.s0, self.ds = float(grid[0]), float(step)
         self.P = np.ascontiguousarray(np.stack(Ps))
         self.D = np.ascontiguousarray(np.stack(Ds))
         self.F = np.ascontiguousarray(np.stack(Fs))
