@@ -148,10 +148,15 @@ _BIG = 1.0e9
 def _wheel_point(fk, fc, tk, tc, u, sgn, e0, r0, wpos, ey, e1, e2, xi, eta, zeta, rpos, res):
     """Wheel sample at parameter u. res <- [cy, cz, Ny, Nz, P(3), N(3), rho, theta, b_n, kappa_lat,
     y, z]. Returns False if no theta exists (normal cannot be perpendicular to xi)."""
+    # one inlined evaluation (the spline of the flange or of the tread): each inlined copy
+    # costs compilation time
     if u < tk[0]:
-        y, z, dy, dz, ddy, ddz = spline_eval(fk, fc, u)
+        kk = fk
+        cc = fc
     else:
-        y, z, dy, dz, ddy, ddz = spline_eval(tk, tc, u)
+        kk = tk
+        cc = tc
+    y, z, dy, dz, ddy, ddz = spline_eval(kk, cc, u)
     L = math.sqrt(dy * dy + dz * dz)
     ty = dy / L
     tz = dz / L
@@ -235,14 +240,54 @@ def _intersect(rk, rc, rscan, rbox, cy, cz, Ny, Nz, v0, use_guess):
         thi = min(thi, max(ta, tb))
     if tlo > thi or tlo > 0.03 or thi < -0.03:
         return False, 0.0, _BIG
-    if use_guess:
-        v = v0
-        for it in range(12):
-            ry, rz, dry, drz, _, _ = spline_eval(rk, rc, v)
-            f = (ry - cy) * Nz - (rz - cz) * Ny
-            fp = dry * Nz - drz * Ny
+    # one loop, one inlined spline evaluation (each inlined copy costs compilation time), in
+    # phases: 0 Newton from the guess v0 (at most 12 steps, kept if it converges onto the
+    # rail's outer side within 2 cm), 1 the bracket of the crossing nearest the wheel point
+    # from the coarse rail samples, 2 safeguarded Newton inside the bracket (at most 60 steps),
+    # 3 the evaluation at the converged point
+    phase = 0 if use_guess else 1
+    v = v0
+    it = 0
+    a = 0.0
+    b = 0.0
+    fa = 0.0
+    while True:
+        if phase == 1:
+            M = rscan.shape[0]
+            best = 1e300
+            ia = -1
+            fprev = (rscan[0, 1] - cy) * Nz - (rscan[0, 2] - cz) * Ny
+            for i in range(1, M):
+                f = (rscan[i, 1] - cy) * Nz - (rscan[i, 2] - cz) * Ny
+                if (f <= 0.0 and fprev > 0.0) or (f >= 0.0 and fprev < 0.0):
+                    w = fprev / (fprev - f)
+                    yy = rscan[i - 1, 1] + w * (rscan[i, 1] - rscan[i - 1, 1])
+                    zz = rscan[i - 1, 2] + w * (rscan[i, 2] - rscan[i - 1, 2])
+                    t = (yy - cy) * Ny + (zz - cz) * Nz
+                    opp = (-(rscan[i, 2] - rscan[i - 1, 2]) * Ny
+                           + (rscan[i, 1] - rscan[i - 1, 1]) * Nz)
+                    if abs(t) < best and opp < 0.0:
+                        best = abs(t)
+                        ia = i
+                fprev = f
+            if ia < 0:
+                return False, 0.0, _BIG
+            a = rscan[ia - 1, 0]
+            b = rscan[ia, 0]
+            # the sign of f at the bracket's start (the samples are the spline's points)
+            fa = (rscan[ia - 1, 1] - cy) * Nz - (rscan[ia - 1, 2] - cz) * Ny
+            v = 0.5 * (a + b)
+            phase = 2
+            it = 0
+        ry, rz, dry, drz, _, _ = spline_eval(rk, rc, v)
+        if phase == 3:
+            break
+        f = (ry - cy) * Nz - (rz - cz) * Ny
+        fp = dry * Nz - drz * Ny
+        if phase == 0:
             if fp == 0.0:
-                break
+                phase = 1
+                continue
             dv = -f / fp
             if dv > 0.004:
                 dv = 0.004
@@ -250,53 +295,31 @@ def _intersect(rk, rc, rscan, rbox, cy, cz, Ny, Nz, v0, use_guess):
                 dv = -0.004
             v += dv
             if v < umin or v > umax:
-                break
+                phase = 1
+                continue
             if abs(dv) < 1e-11:
                 t = (ry - cy) * Ny + (rz - cz) * Nz
                 if abs(t) < 0.02 and (-drz * Ny + dry * Nz) < 0.0:
                     return True, v, t
-                break
-    # bracketing scan over the coarse rail samples: the crossing nearest the wheel point
-    M = rscan.shape[0]
-    best = 1e300
-    ia = -1
-    fprev = (rscan[0, 1] - cy) * Nz - (rscan[0, 2] - cz) * Ny
-    for i in range(1, M):
-        f = (rscan[i, 1] - cy) * Nz - (rscan[i, 2] - cz) * Ny
-        if (f <= 0.0 and fprev > 0.0) or (f >= 0.0 and fprev < 0.0):
-            w = fprev / (fprev - f)
-            yy = rscan[i - 1, 1] + w * (rscan[i, 1] - rscan[i - 1, 1])
-            zz = rscan[i - 1, 2] + w * (rscan[i, 2] - rscan[i - 1, 2])
-            t = (yy - cy) * Ny + (zz - cz) * Nz
-            opp = -(rscan[i, 2] - rscan[i - 1, 2]) * Ny + (rscan[i, 1] - rscan[i - 1, 1]) * Nz
-            if abs(t) < best and opp < 0.0:
-                best = abs(t)
-                ia = i
-        fprev = f
-    if ia < 0:
-        return False, 0.0, _BIG
-    a = rscan[ia - 1, 0]
-    b = rscan[ia, 0]
-    ry, rz, _, _, _, _ = spline_eval(rk, rc, a)
-    fa = (ry - cy) * Nz - (rz - cz) * Ny
-    v = 0.5 * (a + b)
-    for it in range(60):
-        ry, rz, dry, drz, _, _ = spline_eval(rk, rc, v)
-        f = (ry - cy) * Nz - (rz - cz) * Ny
-        if (f > 0.0) == (fa > 0.0):
-            a = v
-            fa = f
+                phase = 1
+                continue
+            it += 1
+            if it == 12:
+                phase = 1
         else:
-            b = v
-        fp = dry * Nz - drz * Ny
-        vn = v - f / fp if fp != 0.0 else 0.5 * (a + b)
-        if not (vn > min(a, b) and vn < max(a, b)):
-            vn = 0.5 * (a + b)
-        if abs(vn - v) < 1e-12:
+            if (f > 0.0) == (fa > 0.0):
+                a = v
+                fa = f
+            else:
+                b = v
+            vn = v - f / fp if fp != 0.0 else 0.5 * (a + b)
+            if not (vn > min(a, b) and vn < max(a, b)):
+                vn = 0.5 * (a + b)
+            done = abs(vn - v) < 1e-12
             v = vn
-            break
-        v = vn
-    ry, rz, _, _, _, _ = spline_eval(rk, rc, v)
+            it += 1
+            if done or it == 60:
+                phase = 3
     t = (ry - cy) * Ny + (rz - cz) * Nz
     if abs(t) > 0.03:
         return False, 0.0, _BIG
@@ -319,10 +342,14 @@ def _gap(fk, fc, tk, tc, rk, rc, rscan, rbox, u, sgn, e0, r0, wpos, ey, e1, e2, 
 def _gap_call(fk, fc, tk, tc, rk, rc, rscan, rbox, u, sgn, e0, r0, wpos, ey, e1, e2, xi, eta, zeta,
               rpos, res, v0, use_guess):
     """:func:`_gap` as a called function, not inlined: for the neck search, the output rows and
-    the first gap of the local search. Inlining _gap at all nine call sites made the first-run
-    compilation of the contact take 114 s on this 2-core machine (loaded); with this wrapper at
-    the six cold sites 55 s, the cost of an evaluation unchanged within the benchmark's noise
-    (benchmarks/bench_contact.py). The hot loops (the scan, Brent) keep inlined copies."""
+    the first gap of the local search. Numba's inlining compiles every inlined copy anew, so
+    the inlined copies are kept few: _gap is inlined twice (the scan's one loop over both
+    levels, Brent's loop), and inside it the spline evaluation three times (once for the wheel
+    and twice for the rail: Newton from the guess and inside the bracket share one loop). On
+    this 2-core machine a first run compiled the 17 kernels in 46 s with _gap inlined four
+    times and six spline evaluations in it, 30 s so; the cost of an evaluation is unchanged
+    within the noise (benchmarks/bench_contact.py) and the results bit-identical. Calling
+    this wrapper from Brent too saves 3 s more but costs 2 % on the local refinement."""
     return _gap(fk, fc, tk, tc, rk, rc, rscan, rbox, u, sgn, e0, r0, wpos, ey, e1, e2, xi, eta,
                 zeta, rpos, res, v0, use_guess)
 
@@ -588,46 +615,64 @@ def detect_scan_core(fk, fc, tk, tc, rk, rc, rscan, side_sign, e0, r0,
     u0 = fk[0]
     u1 = tk[tk.shape[0] - 1]
     du = (u1 - u0) / (n_scan - 1)
+    # two levels in one loop (one inlined copy of _gap): the n_scan samples first; then the
+    # intervals next to contact (a sampled gap below SHOULDER_GAP, and not both ends deeper
+    # than NECK_GAP in interference) are subdivided into SUBDIVIDE parts, so that a shallow
+    # separate contact (a flange-root shoulder beside a tread contact, say) between two samples
+    # is not missed; each subdivided interval is warm-started from its first sample
     g = np.empty(n_scan)
     vs = np.empty(n_scan)
-    v = rk[0]
-    have = False
-    for i in range(n_scan):
-        u = u0 + i * du
-        gi, v, ok = _gap(fk, fc, tk, tc, rk, rc, rscan, rbox, u, sgn, e0, r0, wheel_pos, ey, e1, e2,
-                         xi, eta, zeta, rail_pos, res, v, have)
-        g[i] = gi
-        vs[i] = v
-        have = ok
-    # second level: intervals next to contact (a sampled gap below SHOULDER_GAP, and not both
-    # ends deeper than NECK_GAP in interference) are subdivided into SUBDIVIDE parts, so that a shallow separate contact
-    # (a flange-root shoulder beside a tread contact, say) between two samples is not missed
+    ns = SUBDIVIDE - 1
     nf_max = n_scan * SUBDIVIDE
     uf = np.empty(nf_max)
     gf = np.empty(nf_max)
     vf = np.empty(nf_max)
-    nf = 0
-    for i in range(n_scan):
-        uf[nf] = u0 + i * du
-        gf[nf] = g[i]
-        vf[nf] = vs[i]
-        nf += 1
-        if i == n_scan - 1:
-            break
-        ga = g[i]
-        gb = g[i + 1]
-        if min(ga, gb) < SHOULDER_GAP and max(ga, gb) > -NECK_GAP:
-            v = vs[i]
-            have = ga < 0.5 * _BIG
-            for m in range(1, SUBDIVIDE):
-                u = u0 + (i + m / SUBDIVIDE) * du
-                gi, v, ok = _gap(fk, fc, tk, tc, rk, rc, rscan, rbox, u, sgn, e0, r0, wheel_pos, ey,
-                                 e1, e2, xi, eta, zeta, rail_pos, res, v, have)
-                uf[nf] = u
-                gf[nf] = gi
-                vf[nf] = v
-                nf += 1
-                have = ok
+    sel = np.empty(n_scan, np.int64)
+    n_sel = 0
+    n_eval = n_scan
+    v = rk[0]
+    have = False
+    c = 0
+    m = 0
+    j = 0
+    while j < n_eval:
+        if j < n_scan:
+            u = u0 + j * du
+        else:
+            c = (j - n_scan) // ns
+            m = (j - n_scan) - c * ns + 1
+            i = sel[c]
+            if m == 1:
+                v = vs[i]
+                have = g[i] < 0.5 * _BIG
+            u = u0 + (i + m / SUBDIVIDE) * du
+        gi, v, ok = _gap(fk, fc, tk, tc, rk, rc, rscan, rbox, u, sgn, e0, r0, wheel_pos, ey, e1, e2,
+                         xi, eta, zeta, rail_pos, res, v, have)
+        have = ok
+        if j < n_scan:
+            g[j] = gi
+            vs[j] = v
+            if j == n_scan - 1:
+                # the intervals to subdivide, and the samples at their places in (uf, gf, vf)
+                nf = 0
+                for i in range(n_scan):
+                    uf[nf] = u0 + i * du
+                    gf[nf] = g[i]
+                    vf[nf] = vs[i]
+                    nf += 1
+                    if (i < n_scan - 1 and min(g[i], g[i + 1]) < SHOULDER_GAP
+                            and max(g[i], g[i + 1]) > -NECK_GAP):
+                        sel[n_sel] = i
+                        n_sel += 1
+                        nf += ns
+                n_eval = n_scan + n_sel * ns
+        else:
+            k = sel[c] + c * ns + m
+            uf[k] = u
+            gf[k] = gi
+            vf[k] = v
+        j += 1
+    nf = n_scan + n_sel * ns
     gmin = _BIG
     for k in range(nf):
         gmin = min(gmin, gf[k])
