@@ -105,8 +105,12 @@ def track():
     return tg, TrackModel.build(tg, p, "S2", 0.0, 60.0), p
 
 
-def _run(track, dt, t_end, v, dz0=0.0, predictor="none"):
-    """Integrate the one-mass vehicle through the coupler; returns (t, z, Q, w_rail) arrays."""
+def _run(track, dt, t_end, v, dz0=0.0, predictor="none", zd0=0.0):
+    """Integrate the one-mass vehicle through the coupler; returns (t, z, Q, w_rail) arrays.
+
+    The track starts in static equilibrium under the static wheel loads; the mass starts
+    ``dz0`` [m] off the height of static contact (the contact force at t = 0 is then not the
+    track's load: an inconsistent start) with the vertical velocity ``zd0`` [m/s]."""
     tg, model, p = track
     rails = FlexibleRails(model, dt, predictor=predictor)
     # static start: the track under the two static wheel loads, the mass at the Hertz approach
@@ -136,7 +140,7 @@ def _run(track, dt, t_end, v, dz0=0.0, predictor="none"):
                    limits=None, recorders=[recorder])
     veh = OneMass()
     beta, gamma = 0.25, 0.5
-    zd, t = 0.0, 0.0
+    zd, t = float(zd0), 0.0
     coup.evaluate(veh, np.array([S0, z]), np.array([v, zd]), 0.0)
     a = (veh.F[0, 2] - MASS * G) / MASS
     n = int(round(t_end / dt))
@@ -227,28 +231,34 @@ def test_order_of_convergence_in_dt(track):
         assert np.all((p > 0.7) & (p < 1.3)), (key, e, p)
 
 
-def test_secant_rail_predictor_order_in_dt(track):
-    """The rail predictor ``"secant"`` (the vehicle sees the rails at ``2 u_n - u_(n-1)``)
-    against the paper's scheme (``"none"``, the rails of the last track step), on a bounce that
-    stays in contact (the mass pressed 20 um below its static height at 20 m/s, 25 ms), errors
-    at dt = 1e-4, 5e-5, 2.5e-5 s against a run at dt/32 = 3.125e-6 s (max over the common time
-    grid). Measured here: the contact force's error with the secant is 0.60, 0.42, 0.36 of the
-    paper scheme's, its order 1.54 and 1.36 (paper scheme 1.03, 1.11); the mass height's error
-    stays first order for both (orders 1.04-1.10): a second first-order error of the coupling,
-    not the rail's lag, remains. Asserted: the secant's force error at most 0.7 of the paper
-    scheme's at every dt and its observed order above 1.25, both heights' orders in 0.7..1.3."""
-    v, T, dz0 = 20.0, 0.025, -2e-5
+def test_rail_predictor_order_in_dt(track):
+    """The coupling's order in dt with the rail predictors ``"none"`` (the paper's scheme: the
+    vehicle sees the rails of the last track step) and ``"secant"`` (``2 u_n - u_(n-1)``), on a
+    bounce from a consistent start: the mass at its static height with a downward velocity of
+    10 mm/s at 20 m/s, 25 ms, in contact all the time. Errors of the mass height and of the
+    contact force histories at dt = 1e-4, 5e-5, 2.5e-5 s against a run at dt/32 = 3.125e-6 s
+    (same predictor; max over the common time grid).
+
+    Measured here: ``"none"`` first order (height 1.04, 1.10; force 1.18, 1.19), ``"secant"``
+    second order (height 1.99, 1.99; force 1.98, 1.99) with errors 30 (height) and 4-12
+    (force) times smaller. From an inconsistent start (the mass 20 um below its static height,
+    the track in equilibrium under the static load: the load jumps at t = 0 and the track's
+    Newmark starts from an acceleration that does not match it) both are first order in the
+    height (1.04-1.10): that start, not the coupling, was the first-order error of the height
+    seen with the secant. Asserted: ``"none"`` in 0.7..1.3, ``"secant"`` above 1.7, and the
+    secant's errors at most 0.3 of the paper scheme's at every dt."""
+    v, T, zd0 = 20.0, 0.025, -0.01
     dts = [1e-4, 5e-5, 2.5e-5]
-    ref, _, _ = _run(track, dts[0] / 32, T, v, dz0, predictor="secant")
-    assert ref["Q"].min() > 0.2 * MASS * G         # in contact all the time (smooth)
-    assert np.ptp(ref["Q"]) > 0.4 * MASS * G       # and dynamic
     tc = np.arange(1, int(round(T / dts[0])) + 1) * dts[0]
-    j = np.searchsorted(ref["t"], tc - 1e-12)
     errs = {}
     for pred in ("none", "secant"):
+        ref, _, _ = _run(track, dts[0] / 32, T, v, predictor=pred, zd0=zd0)
+        assert ref["Q"].min() > 0.8 * MASS * G     # in contact all the time (smooth)
+        assert np.ptp(ref["Q"]) > 0.1 * MASS * G   # and dynamic
+        j = np.searchsorted(ref["t"], tc - 1e-12)
         errs[pred] = {"z": [], "Q": []}
         for dt in dts:
-            r, _, _ = _run(track, dt, T, v, dz0, predictor=pred)
+            r, _, _ = _run(track, dt, T, v, predictor=pred, zd0=zd0)
             i = np.searchsorted(r["t"], tc - 1e-12)
             for key in ("z", "Q"):
                 errs[pred][key].append(float(np.max(np.abs(r[key][i] - ref[key][j]))))
@@ -257,10 +267,12 @@ def test_secant_rail_predictor_order_in_dt(track):
         return np.log2(np.array(e[:-1]) / np.array(e[1:]))
     for pred in ("none", "secant"):
         print(pred, {k: (e, order(e)) for k, e in errs[pred].items()})
-        assert np.all((order(errs[pred]["z"]) > 0.7) & (order(errs[pred]["z"]) < 1.3))
-    ratio = np.array(errs["secant"]["Q"]) / np.array(errs["none"]["Q"])
-    assert np.all(ratio < 0.7), ratio
-    assert np.all(order(errs["secant"]["Q"]) > 1.25), errs["secant"]["Q"]
+    for key in ("z", "Q"):
+        p_none, p_sec = order(errs["none"][key]), order(errs["secant"][key])
+        assert np.all((p_none > 0.7) & (p_none < 1.3)), (key, errs["none"][key], p_none)
+        assert np.all(p_sec > 1.7), (key, errs["secant"][key], p_sec)
+        ratio = np.array(errs["secant"][key]) / np.array(errs["none"][key])
+        assert np.all(ratio < 0.3), (key, ratio)
 
 
 def test_rail_predictor_is_checked(track):

@@ -36,7 +36,9 @@ by 1.8 %, against 2.7 % for the paper's scheme); the extrapolation from
 accelerations, ``u_n + h v_n + h^2 a_n / 2``, diverges. On the S2 and S6 rails it
 is no better (halving the step changes the RMS of Q by 5.7 and 3.5 % with it,
 1.9 and 3.4 % without): there the rails' higher modes, not the lag alone, set the
-error at 0.2 ms. It costs one copy of the window's displacements per step.
+error at 0.2 ms. On a one-mass vehicle bouncing on the track from a consistent start (the
+coupler's tests) the paper's scheme is first order and the secant second order in ``h``. It
+costs one copy of the window's displacements per step.
 
 The track is advanced on a moving window (:class:`railexu.fem.WindowedNewmark`)
 that spans the vehicle plus ``margin`` metres on either side; it is moved ahead
