@@ -21,10 +21,14 @@ from railexu.vehicle.parameters import VehicleParameters
 V = 110 / 3.6
 
 
-def test_correction_cancels_exudyn_connector_force():
+@pytest.mark.parametrize("spin", [0.0, 0.22])
+def test_correction_cancels_exudyn_connector_force(spin):
     """The force and torque the adapter adds to the wheelset loads equal the connectors'
     force and torque as Exudyn computes them (``GetObjectOutput``, joint frame), in a curve
-    with the measured, full 3x3 / 6x6 stiffness and damping and the wheelsets moving."""
+    with the measured, full 3x3 / 6x6 stiffness and damping and the wheelsets moving; also
+    with the wheelsets turned by ``spin`` [rad] about their axles since marker 1's frame was
+    set (the rotation they reach between two resets, ``reset_distance / r0``): with zero
+    rotational stiffness the connector's force does not depend on it."""
     tg = TrackGeometry.case_study()
     model, coup = make_vehicle(tg, VehicleParameters.default(), V, 200.0,
                                quasi_static_start="linear", dt=2e-4)
@@ -35,6 +39,11 @@ def test_correction_cancels_exudyn_connector_force():
     q = sd.GetODE2Coordinates()
     for a, d in enumerate((1e-5, -2e-5, 3e-5)):   # off the offsets: a spring force too
         q[ad.idx + a] += d
+    if spin:
+        from exudyn.rigidBodyUtilities import RotationMatrix2RotationVector, RotationVector2RotationMatrix
+        for j in ad.idx:
+            R = RotationVector2RotationMatrix(q[j + 3:j + 6]) @ RotationVector2RotationMatrix([0.0, spin, 0.0])
+            q[j + 3:j + 6] = RotationMatrix2RotationVector(R)
     sd.SetODE2Coordinates(q, configuration=exu.ConfigurationType.Current)
     ad.wheelset_states(sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t())
     c = jac.correction(ad.ws_pos, ad.ws_vel, ad.ws_omega)

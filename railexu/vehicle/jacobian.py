@@ -17,8 +17,9 @@ computed from the same coordinates (:meth:`ContactJacobian.correction`):
 
 so the residual is the contact's alone (the physics is unchanged to round-off) while the
 iteration matrix gains ``K + D gamma / (beta h)``. The connectors' translational offsets are
-reset at the start of every step to the wheelset positions, so their spring forces stay small
-and no digits are lost in the cancellation.
+reset to the wheelset positions every ``reset_distance`` of travel (default 0.1 m, about 16
+steps of the paper's case), so their spring forces stay small and no digits are lost in the
+cancellation.
 
 Exudyn's connector law (``ObjectConnectorRigidBodySpringDamper``, Exudyn theory manual): with
 the joint frame ``A`` of marker 0 (here the track frame ``[t, l, n]`` at the wheelset, marker 0
@@ -26,8 +27,13 @@ on the ground), the relative displacement ``u = A^T (p1 - p0) - offset[:3]``, th
 velocity ``A^T (v1 - v0)`` and angular velocity ``A^T (omega1 - omega0)`` give
 ``[f; m] = K [u; angles] + D [A^T v; A^T omega]`` in joint coordinates, acting on marker 1 as
 ``-A f``, ``-A m``. The rotational stiffness is left zero (the relative angles are Tait-Bryan
-angles, singular for the spinning wheelset; marker 1's frame is reset each step so that they
-start from zero).
+angles, singular for the spinning wheelset; marker 1's frame is reset with the offsets, so
+that they start from zero and stay below ``reset_distance / r0``, 0.22 rad for 0.1 m and a
+rolling radius of 0.46 m, far from the singularity at pi/2). With zero rotational stiffness
+and the non-intrinsic formulation (Exudyn's default) neither the force nor the Jacobian
+depends on marker 1's frame or on the offsets: the resets only keep the cancelled forces
+small. Resetting at every step instead (8 ``SetObjectParameter`` calls) cost about 55 us per
+step on the paper's C1 case.
 """
 from __future__ import annotations
 
@@ -104,6 +110,8 @@ class ContactJacobian:
         connectors' frames [m]
     skip_predictor : bool, no contact evaluation on the predictor (Newton iterate 0) of a
         step: its loads are the last contact force, extrapolated linearly by the connectors
+    reset_distance : float, distance travelled by the leading wheelset between resets of the
+        connectors' offsets and marker-1 frames [m] (module docstring)
 
     Attributes
     ----------
@@ -112,8 +120,13 @@ class ContactJacobian:
     n_frame_updates : int
     """
 
-    def __init__(self, model, alignment, frame_update: float = 1.0, skip_predictor: bool = True):
+    def __init__(self, model, alignment, frame_update: float = 1.0, skip_predictor: bool = True,
+                 reset_distance: float = 0.1):
         check_positive("frame_update", frame_update, "m")
+        check_positive("reset_distance", reset_distance, "m")
+        self.reset_distance = float(reset_distance)
+        self._s_reset = None
+        self.n_resets = 0
         mbs = model.mbs
         n = len(model.ws_force_loads)
         self.mbs = mbs
@@ -174,10 +187,11 @@ class ContactJacobian:
             st(o, "damping", self.D[i].tolist())
 
     def start_step(self, ws_pos, ws_rot, s_ws) -> None:
-        """Start of a step: the connectors' offsets to the wheelset positions (their spring
-        forces start from zero), marker 1's frames so that the relative rotation starts from
-        zero, and, once the leading wheelset has moved ``frame_update`` metres, the joint frames
-        to the track frames at the wheelsets (:meth:`set_frames`).
+        """Start of a step: once the leading wheelset has moved ``frame_update`` metres, the
+        joint frames to the track frames at the wheelsets (:meth:`set_frames`); then, and once
+        it has moved ``reset_distance`` since the last reset, the connectors' offsets to the
+        wheelset positions (their spring forces start from zero) and marker 1's frames (the
+        relative rotation starts from zero).
 
         Parameters
         ----------
@@ -186,8 +200,14 @@ class ContactJacobian:
         s_ws : ndarray (n,), arc lengths of the wheelsets [m]
         """
         st = self.mbs.SetObjectParameter
-        if abs(float(s_ws[0]) - self._s_frame) > self.frame_update:
+        s0 = float(s_ws[0])
+        if abs(s0 - self._s_frame) > self.frame_update:
             self.set_frames(s_ws)
+            self._s_reset = None
+        if self._s_reset is not None and abs(s0 - self._s_reset) <= self.reset_distance:
+            return
+        self._s_reset = s0
+        self.n_resets += 1
         for i, o in enumerate(self.objects):
             d = self.A[i].T @ ws_pos[i]
             self.off[i] = d
