@@ -1,11 +1,11 @@
-"""Rigid rails' tabulated sections against closed forms.
+"""Rigid rails' sections against closed forms.
 
 References (elementary geometry of the rail layout, ``conventions.py``):
 
 * on a straight, level alignment a rail's cross-section centre moves along the track axis,
-  ``p(s) = p(s_0) + (s - s_0) e_x``, with a constant frame, to the alignment's end (also where
-  the alignment's length is not a multiple of the table step: there the interpolation once
-  used the nominal step for a shorter interval and was off by 25 mm);
+  ``p(s) = p(s_0) + (s - s_0) e_x``, with a constant frame, to the alignment's end (a table
+  of the sections once used the nominal step for a shorter last interval and was off by
+  25 mm there);
 * on a level, uncanted circular curve of radius ``R`` (heading 0 at s = 0, curving left) the
   centreline is ``(R sin(s/R), R (1 - cos(s/R)), 0)``; the rail of side sign ``sg`` (+1 left)
   rolled by ``phi = sg atan(i)`` has its section centre at the horizontal distance
@@ -25,9 +25,7 @@ from railexu.vehicle.rigid import RigidRails
 @pytest.mark.parametrize("length", [10.0, 10.05, 10.0001])
 def test_straight_rails_are_straight_to_the_end(length):
     tg = TrackGeometry(Alignment.straight(0.0, length), RailLayout.iberian())
-    rr = RigidRails(tg, ds=0.1)
-    assert rr.ds <= 0.1 and rr.s[-1] == pytest.approx(length, abs=1e-12)
-    assert np.allclose(np.diff(rr.s), rr.ds, atol=1e-12)      # one step for every interval
+    rr = RigidRails(tg)
     s = np.concatenate([np.linspace(0.0, length, 301), np.linspace(length - 0.15, length, 31)])
     for side in (0, 1):
         p, f, v, w = rr.sections(np.full(s.size, side), s)
@@ -62,3 +60,15 @@ def test_circular_curve_closed_form(R):
         np.testing.assert_allclose(f[:, :, 2], zeta, rtol=0, atol=1e-7)
         np.testing.assert_allclose(np.einsum("kij,kil->kjl", f, f), np.broadcast_to(np.eye(3), f.shape),
                                    rtol=0, atol=1e-12)
+
+
+def test_case_study_matches_the_layout_definition():
+    """On the paper's track (transitions, cant) the sections are the layout's own definition
+    (``TrackGeometry.rail_centre_position`` and ``rail_frame``) to round-off."""
+    tg = TrackGeometry.case_study()
+    rr = RigidRails(tg)
+    s = np.linspace(tg.alignment.s_min, tg.alignment.s_max, 997)
+    for side in (0, 1):
+        p, f, _, _ = rr.sections(np.full(s.size, side), s)
+        np.testing.assert_allclose(p, tg.rail_centre_position(s, side), rtol=0, atol=1e-9)
+        np.testing.assert_allclose(f, tg.rail_frame(s, side), rtol=0, atol=1e-12)

@@ -141,6 +141,16 @@ def _uniform(al, s: np.ndarray, rel: float = 0.3) -> bool:
     return bool(np.ptp(k) <= rel * np.max(np.abs(k)) + 1e-12)
 
 
+#: relative Newton tolerance of the pre-run [-]. Exudyn's criterion is relative to the residual
+#: at the start of each step, which vanishes as the pre-run settles, so that the run's tolerance
+#: (1e-4) asks for the contact's noise floor there: measured on the paper's case from s = 200 m,
+#: 5-6 Newton iterations per step at 1e-4, and a failed step (relative error 1.17e-4 after 25
+#: iterations) after a change of the rigid rails' geometry by 5e-11 m; at 1e-3 4.0 iterations
+#: per step and no failure. The pre-run's end state is checked by the start transient of the run
+#: (tests/test_vehicle_curving.py).
+PRE_RUN_NEWTON_TOL = 1e-3
+
+
 def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_lead: float,
                                speed: float, duration: float = 2.0, dt: float = 1e-3,
                                damping_factor: float = 4.0) -> CurvingState | None:
@@ -209,7 +219,7 @@ def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_l
                                  "secondary.cz": damping_factor * params.secondary.cz})
     run_vehicle(geo_u, pre, speed=speed, s_start=s0, s_end=s0 + speed * duration, dt=dt,
                 rail_provider=RigidRails(geo_u), progress=False, contact=contact,
-                quasi_static_start="linear", recorders=(keep,))
+                quasi_static_start="linear", recorders=(keep,), newton_tol=PRE_RUN_NEWTON_TOL)
     model = grab["m"]
     mbs = model.mbs
     OV = exu.OutputVariableType
