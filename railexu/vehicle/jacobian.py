@@ -118,6 +118,7 @@ class ContactJacobian:
     objects : list of int, the connector objects
     K, D : ndarray (n, 6, 6), stiffness and damping in joint coordinates
     n_frame_updates : int
+    n_resets : int, resets of the offsets and marker-1 frames (:meth:`start_step`)
     """
 
     def __init__(self, model, alignment, frame_update: float = 1.0, skip_predictor: bool = True,

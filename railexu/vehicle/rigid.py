@@ -31,7 +31,7 @@ __all__ = ["RigidRails", "rail_sections_core"]
 
 @numba.njit(cache=True)
 def rail_sections_core(stations, curvature, grade, cant, heading, cant_base, grid, position,
-                       tangent, half_distance, crown_height, roll, side, s, pos, frame):
+                       tangent, lateral, crown_height, roll, side, s, pos, frame):
     """Rail cross-section centres and rail frames of the design geometry (numba).
 
     Parameters
@@ -39,7 +39,8 @@ def rail_sections_core(stations, curvature, grade, cant, heading, cant_base, gri
     stations, curvature, grade, cant, heading, cant_base, grid, position, tangent :
         the centreline, ``*data`` of a :class:`~railexu.geometry.centreline.CentrelineData`
         [m, 1/m, -, m, rad, m, m, m, -]
-    half_distance : float, half the crown-point distance ``d`` [m]
+    lateral : ndarray (2,), crown point's offset along ``l``, ``sg d``, of the left (0) and
+        right (1) rail [m]
     crown_height : float, crown point above the section centre ``h_c`` [m]
     roll : ndarray (2,), rail roll ``phi`` of the left (0) and right (1) rail [rad]
     side : ndarray (k,) int64, 0 left, 1 right
@@ -53,7 +54,6 @@ def rail_sections_core(stations, curvature, grade, cant, heading, cant_base, gri
         centreline_eval(stations, curvature, grade, cant, heading, cant_base, grid, position,
                         tangent, s[i], c, A)
         j = side[i]
-        sg = 1.0 - 2.0 * j
         cp = math.cos(roll[j])
         sp = math.sin(roll[j])
         for k in range(3):
@@ -62,7 +62,7 @@ def rail_sections_core(stations, curvature, grade, cant, heading, cant_base, gri
             frame[i, k, 0] = A[k, 0]
             frame[i, k, 1] = eta
             frame[i, k, 2] = zeta
-            pos[i, k] = c[k] + sg * half_distance * A[k, 1] - crown_height * zeta
+            pos[i, k] = c[k] + lateral[j] * A[k, 1] - crown_height * zeta
 
 
 class RigidRails:
@@ -84,10 +84,10 @@ class RigidRails:
         lay = track_geometry.layout
         self.geometry = track_geometry
         self._cl = tuple(track_geometry.alignment.kernel_data)
-        self._d = float(lay.half_distance)
+        sg = np.array([side_sign(0), side_sign(1)])
+        self._lateral = sg * float(lay.half_distance)
+        self._roll = sg * math.atan(float(lay.inclination))
         self.crown_height = float(lay.crown_height)
-        inc = math.atan(float(lay.inclination))
-        self._roll = np.array([side_sign(0) * inc, side_sign(1) * inc])
 
     def sections(self, side_idx, s):
         """Rail cross-section states at the wheels.
@@ -106,7 +106,7 @@ class RigidRails:
         k = s.shape[0]
         pos = np.empty((k, 3))
         fr = np.empty((k, 3, 3))
-        rail_sections_core(*self._cl, self._d, self.crown_height, self._roll, side, s, pos, fr)
+        rail_sections_core(*self._cl, self._lateral, self.crown_height, self._roll, side, s, pos, fr)
         z = np.zeros((k, 3))
         return pos, fr, z, z.copy()
 
