@@ -331,6 +331,43 @@ def test_newmark_step_sparse_equals_step():
     np.testing.assert_allclose(a.v, b.v, rtol=1e-12, atol=1e-16)
 
 
+@pytest.mark.parametrize("gamma, beta", [(0.5, 0.25), (0.6, 0.3025)])
+def test_newmark_step_against_dense_brute_force(gamma, beta):
+    """Reference: the Newmark step written out densely in the test (numpy solve of
+    ``(K + a0 M + a1 C) u1 = f + M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a)``, the
+    textbook coefficients of Newmark's method, Bathe, Finite Element Procedures, 9.2.4), on
+    matrices whose patterns differ (C has entries where M has none and one entry where
+    M + C cancels: the compiled one-pass effective load must keep it)."""
+    M, C, K, _ = track_like_matrices(5)
+    n = K.shape[0]
+    C = sp.lil_matrix(C)
+    C[0, n - 1] = C[n - 1, 0] = 3.0
+    M = sp.lil_matrix(M)
+    C[2, 3] = C[3, 2] = -float(M[2, 3]) if M[2, 3] != 0 else 1.0
+    M, C = sp.csr_matrix(M), sp.csr_matrix(C)
+    dt = 2e-4
+    nm = Newmark(M, C, K, dt, gamma=gamma, beta=beta)
+    rng = np.random.default_rng(7)
+    u, v, acc = (rng.standard_normal(n) * s for s in (1e-4, 1e-2, 1.0))
+    nm.initialise(u, v, None, a0=acc)
+    a0, a1 = 1 / (beta * dt**2), gamma / (beta * dt)
+    a2, a3 = 1 / (beta * dt), 1 / (2 * beta) - 1
+    a4, a5 = gamma / beta - 1, dt / 2 * (gamma / beta - 2)
+    Md, Cd, Kd = M.toarray(), C.toarray(), K.toarray()
+    for _ in range(3):
+        f = rng.standard_normal(n) * 1e3
+        rhs = f + Md @ (a0 * u + a2 * v + a3 * acc) + Cd @ (a1 * u + a4 * v + a5 * acc)
+        u1 = np.linalg.solve(Kd + a0 * Md + a1 * Cd, rhs)
+        a_1 = a0 * (u1 - u) - a2 * v - a3 * acc
+        v1 = v + dt * ((1 - gamma) * acc + gamma * a_1)
+        np.testing.assert_allclose(nm.effective_load(f), rhs, rtol=1e-10,
+                                   atol=1e-13 * np.abs(Md @ (a0 * u)).max())
+        nm.step(f)
+        np.testing.assert_allclose(nm.u, u1, rtol=1e-9, atol=1e-9 * np.abs(u1).max())
+        np.testing.assert_allclose(nm.v, v1, rtol=1e-9, atol=1e-9 * np.abs(v1).max())
+        u, v, acc = u1, v1, a_1
+
+
 def test_newmark_initial_acceleration_with_massless_dof():
     """Reference: M a0 = f0 - C v0 - K u0 on the dof with mass; a 2-dof system where dof 1
     is massless: a0[0] = (f0 - K u0)[0] / m, a0[1] = 0 (quasi-static dof). The time history
