@@ -107,22 +107,25 @@ def standard_channels_core(stations, curvature, grade, cant, heading, cant_base,
 class ChannelRecorder:
     """Records the channels of :mod:`railexu.channels` from each StepRecord.
 
+    The channels of :func:`railexu.channels.channel_names` fill one row of a float buffer per
+    step (a few vectorised assignments, no per-channel Python work); the optional channels
+    (irregularities, wheel defects) are appended by name with :meth:`append`.
+
     Parameters
     ----------
     centreline : CentrelineData, the design centreline (``alignment.kernel_data``; track-plane
         channels)
     standard : bool, record the track-plane, wear-number and car-body channels (they need the
         vehicle's car-body states, ``record.vehicle.carbody_states()``)
-
-    Attributes
-    ----------
-    channels : dict of str -> list of float, in the order of :func:`railexu.channels.channel_names`
     """
 
     def __init__(self, centreline, standard: bool = True):
         self.centre = centreline
         self.standard = bool(standard)
-        self.channels: dict[str, list] = {}
+        self._names: list[str] = []
+        self._buf = np.empty((0, 0))
+        self._n = 0
+        self._extra: dict[str, list] = {}
         self._std_idx = np.array([_cf.O_ACTIVE, _cf.O_DELTA, _cf.O_FX, _cf.O_FY, _cf.O_XI_X,
                                   _cf.O_XI_Y], np.int64)
 
@@ -132,51 +135,70 @@ class ChannelRecorder:
         self._rows = veh.bogie_points() if (self.standard and veh is not None) else None
         n_b = 0 if self._rows is None else len(self._rows[0])
         n_c = len(rec.coupler_force)
-        for name in channel_names(n_ws, n_b, n_c):
-            self.channels[name] = []
-        self._ws = [(f"s_ws{i+1}", f"y_ws{i+1}", f"aoa_ws{i+1}", f"spin_ws{i+1}")
-                    for i in range(n_ws)]
-        self._wheel = [tuple(f"{c}_ws{i+1}_{s}" for c in ("Q", "Y", "X", "ncp", "Nfl", "Q_tp",
-                                                          "Y_tp", "Tg"))
-                       for i in range(n_ws) for s in SIDES]
-        self._acc = [tuple(f"acc_cb_b{j+1}_{a}" for a in "xyz") for j in range(n_b)]
+        self._names = channel_names(n_ws, n_b, n_c)
+        col = {name: j for j, name in enumerate(self._names)}
+
+        def cols(names):
+            return np.array([col[nm] for nm in names], np.int64)
+
+        ws = range(1, n_ws + 1)
+        self._c_ws = [cols([f"{c}_ws{i}" for i in ws]) for c in ("s", "y", "aoa", "spin")]
+        self._c_wheel = [cols([f"{c}_ws{i}_{sd}" for i in ws for sd in SIDES])
+                         for c in ("Q", "Y", "X", "ncp", "Nfl", "Q_tp", "Y_tp", "Tg")]
+        self._c_acc = cols([f"acc_cb_b{j}_{a}" for j in range(1, n_b + 1) for a in "xyz"])
+        self._c_cpl = cols([f"coupler_force_c{c}" for c in range(1, n_c + 1)])
+        self._c_run = cols(["time", "drive_force", "constraint_error"])
+        self._buf = np.full((4096, len(self._names)), np.nan)
         n = 2 * n_ws
         self._out = (np.empty(n), np.empty(n), np.empty(n), np.empty((n_b, 3)))
 
     def __call__(self, rec) -> None:
-        ch = self.channels
-        if not ch:
+        if not self._names:
             self._setup(rec)
-        ch["time"].append(rec.t)
+        if self._n == self._buf.shape[0]:
+            grown = np.full((2 * self._n, self._buf.shape[1]), np.nan)
+            grown[:self._n] = self._buf
+            self._buf = grown
+        row = self._buf[self._n]
         if self._rows is not None:
             qtp, ytp, tg, acc = self._standard_channels(rec)
-        else:
-            n = rec.s_wheel.shape[0]
-            qtp = ytp = tg = np.full(n, np.nan)
-            acc = np.zeros((0, 3))
-        nfl = rec.flange_force
-        for i, (ks, ky, ka, kw) in enumerate(self._ws):
-            ch[ks].append(rec.s_ws[i])
-            ch[ky].append(rec.y_ws[i])
-            ch[ka].append(rec.aoa[i])
-            ch[kw].append(rec.spin[i])
-        for k, names in enumerate(self._wheel):
-            ch[names[0]].append(rec.qyx[k, 0])
-            ch[names[1]].append(rec.qyx[k, 1])
-            ch[names[2]].append(rec.qyx[k, 2])
-            ch[names[3]].append(float(rec.n_active[k]))
-            ch[names[4]].append(float(nfl[k]))
-            ch[names[5]].append(qtp[k])
-            ch[names[6]].append(ytp[k])
-            ch[names[7]].append(tg[k])
-        for b, names in enumerate(self._acc):
-            for a in range(3):
-                ch[names[a]].append(acc[b, a])
-        ch["drive_force"].append(rec.drive_force)
-        for c in range(len(rec.coupler_force)):
-            ch[f"coupler_force_c{c+1}"].append(float(rec.coupler_force[c]))
-        ch["constraint_error"].append(
-            rec.vehicle.constraint_error(rec.ws_pos, rec.ws_rot) if rec.vehicle is not None else 0.0)
+            row[self._c_wheel[5]] = qtp
+            row[self._c_wheel[6]] = ytp
+            row[self._c_wheel[7]] = tg
+            row[self._c_acc] = acc.ravel()
+        c = self._c_ws
+        row[c[0]] = rec.s_ws
+        row[c[1]] = rec.y_ws
+        row[c[2]] = rec.aoa
+        row[c[3]] = rec.spin
+        c = self._c_wheel
+        row[c[0]] = rec.qyx[:, 0]
+        row[c[1]] = rec.qyx[:, 1]
+        row[c[2]] = rec.qyx[:, 2]
+        row[c[3]] = rec.n_active
+        row[c[4]] = rec.flange_force
+        row[self._c_cpl] = rec.coupler_force
+        row[self._c_run] = (rec.t, rec.drive_force,
+                            rec.vehicle.constraint_error(rec.ws_pos, rec.ws_rot)
+                            if rec.vehicle is not None else 0.0)
+        self._n += 1
+
+    def append(self, name: str, value: float) -> None:
+        """Append one value of an optional channel (irregularity, wheel defect) of this step."""
+        self._extra.setdefault(name, []).append(float(value))
+
+    @property
+    def n_steps(self) -> int:
+        """Steps recorded so far."""
+        return self._n
+
+    @property
+    def channels(self) -> dict:
+        """The channels recorded so far, in the order of :func:`railexu.channels.channel_names`
+        and then the optional ones: name -> array (n_steps,) (views of the buffer) or list."""
+        out = {name: self._buf[:self._n, j] for j, name in enumerate(self._names)}
+        out.update(self._extra)
+        return out
 
     def _standard_channels(self, rec):
         """Track-plane wheel forces, wear numbers and car-body accelerations of the accepted
@@ -201,8 +223,8 @@ class ChannelRecorder:
         return qtp, ytp, tg, acc
 
     def arrays(self) -> dict:
-        """The channels recorded so far as float arrays."""
-        return {k: np.asarray(v, float) for k, v in self.channels.items()}
+        """The channels recorded so far as float arrays (copies)."""
+        return {k: np.array(v, float) for k, v in self.channels.items()}
 
 
 class ProgressBar:

@@ -177,17 +177,16 @@ def apply_irregularities(case: Case, geometry, rails, contact):
     wr, wc = rails, contact
 
     def record(rec):
-        ch = rec.vehicle.coupler.channel_recorder.channels
+        add = rec.vehicle.coupler.channel_recorder.append
         if isinstance(wr, IrregularRails):
             z, y, _dz, _dy, _r = wr.offsets(np.array([0, 1]), np.asarray(rec.s_wheel[:2], float))
             for j, side in enumerate(SIDES):
-                ch.setdefault(f"irr_z_ws1_{side}", []).append(float(z[j]))
-                ch.setdefault(f"irr_y_ws1_{side}", []).append(float(y[j]))
+                add(f"irr_z_ws1_{side}", z[j])
+                add(f"irr_y_ws1_{side}", y[j])
         if isinstance(wc, DefectiveWheels):
             for d in wc.defects:
                 k = d.wheel_index
-                ch.setdefault(f"wdr_ws{k // 2 + 1}_{SIDES[k % 2]}", []).append(
-                    wc.last_dr.get(k, 0.0))
+                add(f"wdr_ws{k // 2 + 1}_{SIDES[k % 2]}", wc.last_dr.get(k, 0.0))
     return rails, contact, [record]
 
 
