@@ -42,3 +42,31 @@ def test_numba_kernel_matches():
         out = np.empty((3, 3))
         rotvec_matrix_core(np.ascontiguousarray(th), out)
         np.testing.assert_allclose(out, _rodrigues(th), atol=1e-14)
+
+
+def test_rotation_vector_wrap_keeps_the_rotation():
+    """Reference: Rodrigues' formula written out in the test. ``rotvec_wrap_core`` must leave
+    every wheelset's rotation unchanged, bring ``|theta|`` into ``[0, pi]`` (for
+    ``pi < |theta| < 3 pi``, the range a reset keeps it in) and touch only the nodes with
+    ``|theta| > pi``."""
+    from railexu.vehicle.adapter import rotvec_wrap_core
+
+    rng = np.random.default_rng(3)
+    idx = np.array([0, 9, 21], np.int64)
+    ref = rng.standard_normal((3, 6)) * 0.1
+    q = rng.standard_normal(30) * 0.01
+    axes = rng.standard_normal((3, 3))
+    axes /= np.linalg.norm(axes, axis=1)[:, None]
+    for i, ang in enumerate([2.0, 3.5, 9.0]):   # below pi, above pi, near 3 pi
+        q[idx[i] + 3:idx[i] + 6] = ang * axes[i] - ref[i, 3:6]
+    th0 = ref[:, 3:6] + q[idx[:, None] + np.arange(3, 6)]
+    q1 = q.copy()
+    assert rotvec_wrap_core(q1, idx, ref) == 2
+    th1 = ref[:, 3:6] + q1[idx[:, None] + np.arange(3, 6)]
+    np.testing.assert_array_equal(th1[0], th0[0])
+    for i in range(3):
+        np.testing.assert_allclose(_rodrigues(th1[i]), _rodrigues(th0[i]), atol=1e-13)
+        assert np.linalg.norm(th1[i]) <= np.pi + 1e-12
+    mask = np.ones(30, bool)
+    mask[(idx[1:, None] + np.arange(3, 6)).ravel()] = False
+    np.testing.assert_array_equal(q1[mask], q[mask])

@@ -36,7 +36,7 @@ import exudyn as exu
 from .model import VehicleModel, finalize_indices
 
 __all__ = ["ExudynVehicleAdapter", "RotationVectorReset", "wheelset_states_core",
-           "rotvec_matrix_core"]
+           "rotvec_matrix_core", "rotvec_wrap_core"]
 
 
 @numba.njit(cache=True)
@@ -93,6 +93,31 @@ def wheelset_states_core(q, qt, idx, ref, pos, rot, vel, omega):
                            + rot[i, k, 2] * qt[j + 5])
 
 
+@numba.njit(cache=True)
+def rotvec_wrap_core(q, idx, ref):
+    """``theta' = theta (1 - 2 pi / |theta|)`` in ``q`` (in place) for every wheelset node whose
+    total rotation vector ``theta = ref[i, 3:6] + q[idx[i] + 3: idx[i] + 6]`` has
+    ``|theta| > pi`` (numba); returns the number of nodes changed.
+
+    Parameters
+    ----------
+    q : ndarray (n,), ODE2 coordinates (modified)
+    idx : ndarray (m,) int64, first ODE2 index of each wheelset node
+    ref : ndarray (m, 6), reference coordinates (position, rotation vector [rad])
+    """
+    n_changed = 0
+    for i in range(idx.shape[0]):
+        j = idx[i]
+        a = math.sqrt((ref[i, 3] + q[j + 3]) ** 2 + (ref[i, 4] + q[j + 4]) ** 2
+                      + (ref[i, 5] + q[j + 5]) ** 2)
+        if a > math.pi:
+            f = 1.0 - 2.0 * math.pi / a
+            for k in range(3):
+                q[j + 3 + k] = (ref[i, 3 + k] + q[j + 3 + k]) * f - ref[i, 3 + k]
+            n_changed += 1
+    return n_changed
+
+
 class RotationVectorReset:
     """Keeps the wheelset rotation vectors away from ``|theta| = 2 pi``, where the
     rotation-vector tangent operator is singular: ``theta' = theta (1 - 2 pi / |theta|)`` is
@@ -112,19 +137,12 @@ class RotationVectorReset:
         self.idx = idx
         self.ref = ref
         self.n_resets = 0
-        self._j3 = np.asarray(idx, np.int64)[:, None] + np.arange(3, 6)[None, :]
 
     def __call__(self, sd) -> None:
         """Reset the rotation vectors in the system data ``sd`` where needed."""
         q = sd.GetODE2Coordinates()
-        th = self.ref[:, 3:6] + q[self._j3]
-        a = np.sqrt(np.einsum("ij,ij->i", th, th))
-        if not np.any(a > math.pi):
+        if rotvec_wrap_core(q, self.idx, self.ref) == 0:
             return
-        for i in np.flatnonzero(a > math.pi):
-            j = self.idx[i]
-            ai = float(np.sqrt(th[i] @ th[i]))
-            q[j + 3:j + 6] = th[i] * (1.0 - 2.0 * math.pi / ai) - self.ref[i, 3:6]
         sd.SetODE2Coordinates(q, configuration=exu.ConfigurationType.Current)
         sd.SetODE2Coordinates(q, configuration=exu.ConfigurationType.StartOfStep)
         self.n_resets += 1
