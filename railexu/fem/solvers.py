@@ -290,14 +290,23 @@ def _union_pattern(M, C):
     """CSR pattern of ``M + C`` (sorted, no entry dropped where the two cancel) and the
     entries of ``M`` and ``C`` on it: ``(indptr, indices, m_data, c_data)``."""
     n = M.shape[0]
-    Mc, Cc = M.tocoo(), C.tocoo()
-    key_m = Mc.row.astype(np.int64) * n + Mc.col
-    key_c = Cc.row.astype(np.int64) * n + Cc.col
-    keys = np.union1d(key_m, key_c)
+
+    def keys_of(A):
+        A = sp.csr_matrix(A, copy=True)
+        A.sum_duplicates()      # also sorts the indices: the keys come out sorted
+        rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(A.indptr))
+        return rows * n + A.indices, A.data
+
+    key_m, val_m = keys_of(M)
+    key_c, val_c = keys_of(C)
+    keys = np.concatenate([key_m, key_c])
+    keys.sort(kind="stable")    # two sorted runs: a linear merge
+    if keys.size:
+        keys = keys[np.concatenate([[True], keys[1:] != keys[:-1]])]
     m_data = np.zeros(keys.size)
     c_data = np.zeros(keys.size)
-    np.add.at(m_data, np.searchsorted(keys, key_m), Mc.data)
-    np.add.at(c_data, np.searchsorted(keys, key_c), Cc.data)
+    m_data[np.searchsorted(keys, key_m)] = val_m
+    c_data[np.searchsorted(keys, key_c)] = val_c
     rows = keys // n
     indptr = np.zeros(n + 1, np.uint64)
     np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
