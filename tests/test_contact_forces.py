@@ -143,3 +143,22 @@ def test_batched_core_and_validation(setup, tmp_path):
         ContactModel(restitution=0.0)
     C.result(0).plot(path=tmp_path / "r.png")
     assert (tmp_path / "r.png").stat().st_size > 0
+
+
+def test_flange_normal_force_brute_force():
+    """Reference: the sum written out in the test, over the points that are active and on the
+    flange part of the profile, for any leading shape."""
+    from railexu.contact import forces as cf
+
+    rng = np.random.default_rng(11)
+    reg = rng.standard_normal((2, 4, 3, cf.OUT))
+    reg[..., cf.O_ACTIVE] = rng.integers(0, 2, (2, 4, 3))
+    reg[..., cf.O_REGION] = rng.integers(0, 2, (2, 4, 3))
+    ref = np.zeros((2, 4))
+    for i in range(2):
+        for w in range(4):
+            for r in range(3):
+                if reg[i, w, r, cf.O_ACTIVE] > 0.5 and reg[i, w, r, cf.O_REGION] > 0.5:
+                    ref[i, w] += reg[i, w, r, cf.O_N]
+    np.testing.assert_allclose(cf.flange_normal_force(reg), ref, rtol=0, atol=1e-12)
+    assert cf.flange_normal_force(reg[0, 0]).shape == ()

@@ -70,3 +70,23 @@ def test_rotation_vector_wrap_keeps_the_rotation():
     mask = np.ones(30, bool)
     mask[(idx[1:, None] + np.arange(3, 6)).ravel()] = False
     np.testing.assert_array_equal(q1[mask], q[mask])
+
+
+def test_joint_error_is_the_largest_offset():
+    """Reference: an axlebox placed in the test exactly at ``x_ws + arm e_y`` (the axle of a
+    wheelset turned by Rodrigues' formula) has no error; moved by a known vector its error is
+    that vector's largest component."""
+    from railexu.vehicle.adapter import joint_error_core
+
+    R = _rodrigues(np.array([0.1, 1.3, -0.2]))[None]
+    ws_pos = np.array([[10.0, 0.2, 0.5]])
+    arm = np.array([1.0, -1.0])
+    ab_ws = np.array([0, 0], np.int64)
+    ab_idx = np.array([0, 3], np.int64)
+    ab_ref = ws_pos[[0, 0]] + arm[:, None] * R[0][:, 1][None, :] - 0.25
+    q = np.full(6, 0.25)
+    assert joint_error_core(q, ab_idx, ab_ref, ab_ws, arm, ws_pos, R) == pytest.approx(0.0, abs=1e-15)
+    q[4] += 3e-6
+    q[2] -= 5e-6
+    assert joint_error_core(q, ab_idx, ab_ref, ab_ws, arm, ws_pos, R) == pytest.approx(5e-6, rel=1e-9)
+    assert joint_error_core(q, ab_idx[:0], ab_ref[:0], ab_ws[:0], arm[:0], ws_pos, R) == 0.0

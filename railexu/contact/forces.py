@@ -807,6 +807,16 @@ class WheelContactResult:
         return ax
 
 
+@numba.njit(cache=True)
+def _flange_normal_force_core(out_reg, out):  # pragma: no cover - compiled
+    for w in range(out_reg.shape[0]):
+        f = 0.0
+        for r in range(out_reg.shape[1]):
+            if out_reg[w, r, O_ACTIVE] > 0.5 and out_reg[w, r, O_REGION] > 0.5:
+                f += out_reg[w, r, O_N]
+        out[w] = f
+
+
 def flange_normal_force(out_reg: np.ndarray) -> np.ndarray:
     """Normal force of the loaded contact points on the flange part of the wheel profile [N].
 
@@ -818,8 +828,12 @@ def flange_normal_force(out_reg: np.ndarray) -> np.ndarray:
     -------
     ndarray (...), summed over the points
     """
-    on = (out_reg[..., O_ACTIVE] > 0.5) & (out_reg[..., O_REGION] > 0.5)
-    return np.where(on, out_reg[..., O_N], 0.0).sum(axis=-1)
+    out_reg = np.asarray(out_reg, dtype=float)
+    lead = out_reg.shape[:-2]
+    flat = np.ascontiguousarray(out_reg.reshape((-1,) + out_reg.shape[-2:]))
+    out = np.empty(flat.shape[0])
+    _flange_normal_force_core(flat, out)
+    return out.reshape(lead)
 
 
 def _pack(arrs, width_extra=()):

@@ -36,7 +36,7 @@ import exudyn as exu
 from .model import VehicleModel, finalize_indices
 
 __all__ = ["ExudynVehicleAdapter", "RotationVectorReset", "wheelset_states_core",
-           "rotvec_matrix_core", "rotvec_wrap_core"]
+           "rotvec_matrix_core", "rotvec_wrap_core", "joint_error_core"]
 
 
 @numba.njit(cache=True)
@@ -118,6 +118,22 @@ def rotvec_wrap_core(q, idx, ref):
     return n_changed
 
 
+@numba.njit(cache=True)
+def joint_error_core(q, ab_idx, ab_ref, ab_ws, ab_arm, ws_pos, ws_rot):
+    """Largest component of ``x_axlebox - (x_ws + arm e_y)`` over the axleboxes [m] (numba):
+    axlebox ``a`` at ``ab_ref[a] + q[ab_idx[a]:ab_idx[a] + 3]`` sits on wheelset ``ab_ws[a]``
+    at ``ab_arm[a]`` [m] along its axle ``ws_rot[i][:, 1]``; 0 without axleboxes."""
+    err = 0.0
+    for a in range(ab_idx.shape[0]):
+        i = ab_ws[a]
+        j = ab_idx[a]
+        for k in range(3):
+            d = abs(ab_ref[a, k] + q[j + k] - (ws_pos[i, k] + ab_arm[a] * ws_rot[i, k, 1]))
+            if d > err:
+                err = d
+    return err
+
+
 class RotationVectorReset:
     """Keeps the wheelset rotation vectors away from ``|theta| = 2 pi``, where the
     rotation-vector tangent operator is singular: ``theta' = theta (1 - 2 pi / |theta|)`` is
@@ -194,7 +210,6 @@ class ExudynVehicleAdapter:
         self._ab_y = m.params.geometry.primary_semi_spacing
         # axlebox a sits on wheelset a // 2, left (+) for even a, at +-primary_semi_spacing
         na = self._ab_idx.shape[0]
-        self._ab_j3 = self._ab_idx[:, None] + np.arange(3)[None, :]
         self._ab_ref3 = np.ascontiguousarray(self._ab_ref[:, :3]) if na else np.zeros((0, 3))
         self._ab_ws = np.arange(na) // 2
         self._ab_arm = np.where(np.arange(na) % 2 == 0, 1.0, -1.0) * self._ab_y
@@ -318,10 +333,8 @@ class ExudynVehicleAdapter:
 
     def constraint_error(self, ws_pos, ws_rot) -> float:
         """Largest position error of the wheelset-axlebox joints [m] (from the node states)."""
-        q = self._sd.GetODE2Coordinates()
-        pa = self._ab_ref3 + q[self._ab_j3]
-        pw = ws_pos[self._ab_ws] + self._ab_arm[:, None] * ws_rot[self._ab_ws, :, 1]
-        return float(np.abs(pa - pw).max()) if pa.size else 0.0
+        return joint_error_core(self._sd.GetODE2Coordinates(), self._ab_idx, self._ab_ref3,
+                                self._ab_ws, self._ab_arm, ws_pos, ws_rot)
 
     def coupler_forces(self) -> np.ndarray:
         """Tension of the couplers between coaches (n_coaches - 1,) [N], + pulling."""
