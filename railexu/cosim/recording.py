@@ -184,7 +184,13 @@ class ChannelRecorder:
         self._n += 1
 
     def append(self, name: str, value: float) -> None:
-        """Append one value of an optional channel (irregularity, wheel defect) of this step."""
+        """Append one value of an optional channel (irregularity, wheel defect) of this step.
+
+        Parameters
+        ----------
+        name : str, channel name of :mod:`railexu.channels` (an ``"optional"`` one)
+        value : float, value of this step, in the channel's unit (SI)
+        """
         self._extra.setdefault(name, []).append(float(value))
 
     @property

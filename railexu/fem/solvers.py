@@ -533,10 +533,19 @@ class Newmark:
         self.n_steps += 1
 
     def prepare_step(self, f_next) -> StepTask:
-        """The step to the load ``f_next`` (n,) [N, N m] as a task: ``task.run()`` computes
-        it (with an LDL^T factorisation in one compiled call without the GIL), then
-        :meth:`commit_step` advances the integrator. The state must not change in between;
-        ``f_next`` is read when the task runs."""
+        """The step to the load ``f_next`` as a task: ``task.run()`` computes it (with an
+        LDL^T factorisation in one compiled call without the GIL), then :meth:`commit_step`
+        advances the integrator. The state must not change in between; ``f_next`` is read
+        when the task runs.
+
+        Parameters
+        ----------
+        f_next : ndarray (n,), load at the end of the step [N, N m]
+
+        Returns
+        -------
+        StepTask
+        """
         f = np.ascontiguousarray(f_next, dtype=float)
         if f.shape != (self.n,):
             raise ParameterError(f"f_next shape {f.shape} is invalid: must be ({self.n},)")
@@ -560,7 +569,12 @@ class Newmark:
         return StepTask(run, u_new, v_new, a_new)
 
     def commit_step(self, task: StepTask) -> None:
-        """Make a task of :meth:`prepare_step` the new state (runs it first if needed)."""
+        """Make a task of :meth:`prepare_step` the new state (runs it first if needed).
+
+        Parameters
+        ----------
+        task : StepTask, from :meth:`prepare_step` of this integrator, its state unchanged since
+        """
         task.run()
         self._rebind(task.u, task.v, task.a)
 

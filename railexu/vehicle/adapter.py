@@ -120,9 +120,19 @@ def rotvec_wrap_core(q, idx, ref):
 
 @numba.njit(cache=True)
 def joint_error_core(q, ab_idx, ab_ref, ab_ws, ab_arm, ws_pos, ws_rot):
-    """Largest component of ``x_axlebox - (x_ws + arm e_y)`` over the axleboxes [m] (numba):
-    axlebox ``a`` at ``ab_ref[a] + q[ab_idx[a]:ab_idx[a] + 3]`` sits on wheelset ``ab_ws[a]``
-    at ``ab_arm[a]`` [m] along its axle ``ws_rot[i][:, 1]``; 0 without axleboxes."""
+    """Largest component of ``x_axlebox - (x_ws + arm e_y)`` over the axleboxes [m] (numba);
+    0 without axleboxes.
+
+    Parameters
+    ----------
+    q : ndarray (n,), ODE2 coordinates [m, rad]
+    ab_idx : ndarray (m,) int64, first ODE2 index of each axlebox node
+    ab_ref : ndarray (m, 3), reference positions of the axlebox nodes [m]
+    ab_ws : ndarray (m,) int64, wheelset of each axlebox
+    ab_arm : ndarray (m,), position of each axlebox along its wheelset's axle ``e_y`` [m]
+    ws_pos : ndarray (n_ws, 3), wheelset centres [m]
+    ws_rot : ndarray (n_ws, 3, 3), wheelset rotation matrices (``e_y`` = column 1)
+    """
     err = 0.0
     for a in range(ab_idx.shape[0]):
         i = ab_ws[a]
