@@ -194,11 +194,6 @@ class ChannelRecorder:
         self._extra.setdefault(name, []).append(float(value))
 
     @property
-    def n_steps(self) -> int:
-        """Steps recorded so far."""
-        return self._n
-
-    @property
     def channels(self) -> dict:
         """The channels recorded so far, in the order of :func:`railexu.channels.channel_names`
         and then the optional ones: name -> array (n_steps,) (views of the buffer) or list."""

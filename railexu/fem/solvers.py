@@ -41,7 +41,7 @@ import scipy.sparse.linalg as spla
 from .._validate import ParameterError, check_positive, check_range
 from .assembly import bandwidth, rcm_permutation
 
-__all__ = ["TimeIntegrator", "Newmark", "StepTask", "static_solve", "modal", "newmark_coefficients"]
+__all__ = ["TimeIntegrator", "Newmark", "static_solve", "modal", "newmark_coefficients"]
 
 
 # ----------------------------------------------------------------------------
@@ -69,7 +69,7 @@ class _SuperLUFactor:
         return self._lu.solve(np.asarray(b, dtype=float))
 
 
-@numba.njit(cache=True, nogil=True, fastmath={"reassoc", "contract"})
+@numba.njit(cache=True, fastmath={"reassoc", "contract"})
 def _ldl_solve_core(Lp, Li, Lx, d_inv, perm, b, x, work):  # pragma: no cover - compiled
     """``x = A^-1 b`` for ``A = P (I + L) D (I + L)^T P^T``: ``work = b[perm]``, the forward
     solve with the strictly lower ``L`` (CSC ``Lp, Li, Lx``), ``D^-1``, the backward solve
@@ -269,7 +269,7 @@ def newmark_coefficients(dt: float, gamma: float = 0.5, beta: float = 0.25) -> n
                      dt * (1.0 - gamma), gamma * dt])
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True)
 def _effective_load_core(indptr, indices, m_data, c_data, u, v, a, c, base, w1, w2,
                          out):  # pragma: no cover - compiled
     """``out = base + M (c0 u + c2 v + c3 a) + C (c1 u + c4 v + c5 a)`` in one pass over the
@@ -315,7 +315,7 @@ def _union_pattern(M, C):
     return indptr, (keys % n).astype(np.uint32), m_data, c_data
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True)
 def _correct(u_new, u, v, a, c, v_new, a_new):  # pragma: no cover - compiled
     """a_new = c0 (u_new - u) - c2 v - c3 a;  v_new = v + c6 a + c7 a_new."""
     for i in range(u.size):
@@ -324,38 +324,15 @@ def _correct(u_new, u, v, a, c, v_new, a_new):  # pragma: no cover - compiled
         a_new[i] = an
 
 
-@numba.njit(cache=True, nogil=True)
+@numba.njit(cache=True)
 def _ldl_step_core(indptr, indices, m_data, c_data, Lp, Li, Lx, d_inv, perm, c, u, v, a, f,
                    w1, w2, work, u_new, v_new, a_new):  # pragma: no cover - compiled
-    """One Newmark step with an LDL^T factorisation, compiled and without the GIL: the
-    effective load (:func:`_effective_load_core`, into ``v_new`` as scratch), the solve
+    """One Newmark step with an LDL^T factorisation in one compiled call: the effective load
+    (:func:`_effective_load_core`, into ``v_new`` as scratch), the solve
     (:func:`_ldl_solve_core`) into ``u_new``, the correction (:func:`_correct`)."""
     _effective_load_core(indptr, indices, m_data, c_data, u, v, a, c, f, w1, w2, v_new)
     _ldl_solve_core(Lp, Li, Lx, d_inv, perm, v_new, u_new, work)
     _correct(u_new, u, v, a, c, v_new, a_new)
-
-
-class StepTask:
-    """One prepared Newmark step (:meth:`Newmark.prepare_step`): :meth:`run` computes it
-    (with an LDL^T factorisation in one compiled call that releases the GIL),
-    :meth:`Newmark.commit_step` makes it the integrator's state. (Running the track's step in
-    a worker thread, overlapped with the vehicle's next step, was measured on the paper's C1
-    case and gained nothing: Exudyn's solver holds the GIL, so the worker started about
-    0.4 ms late, and the run took as long.)"""
-
-    __slots__ = ("_run", "u", "v", "a", "done")
-
-    def __init__(self, run, u, v, a):
-        self._run = run
-        self.u, self.v, self.a = u, v, a
-        self.done = False
-
-    def run(self) -> "StepTask":
-        """Compute the step (once); returns the task."""
-        if not self.done:
-            self._run()
-            self.done = True
-        return self
 
 
 def _as_csr(name: str, A, n: int | None):
@@ -532,57 +509,25 @@ class Newmark:
         self.t += self.dt
         self.n_steps += 1
 
-    def prepare_step(self, f_next) -> StepTask:
-        """The step to the load ``f_next`` as a task: ``task.run()`` computes it (with an
-        LDL^T factorisation in one compiled call without the GIL), then :meth:`commit_step`
-        advances the integrator. The state must not change in between; ``f_next`` is read
-        when the task runs.
-
-        Parameters
-        ----------
-        f_next : ndarray (n,), load at the end of the step [N, N m]
-
-        Returns
-        -------
-        StepTask
-        """
-        f = np.ascontiguousarray(f_next, dtype=float)
-        if f.shape != (self.n,):
-            raise ParameterError(f"f_next shape {f.shape} is invalid: must be ({self.n},)")
-        n = self.n
-        u_new, v_new, a_new = np.empty(n), np.empty(n), np.empty(n)
-        fac = self._factor
-        if isinstance(fac, _QDLDLFactor):
-            args = (*self._mc, *fac._f, self.c, self.u, self.v, self.a, f, self._w1, self._w2,
-                    fac._work, u_new, v_new, a_new)
-
-            def run():
-                _ldl_step_core(*args)
-        else:
-            u, v, a = self.u, self.v, self.a
-
-            def run():
-                f_eff = np.empty(n)
-                _effective_load_core(*self._mc, u, v, a, self.c, f, self._w1, self._w2, f_eff)
-                u_new[:] = fac.solve(f_eff)
-                _correct(u_new, u, v, a, self.c, v_new, a_new)
-        return StepTask(run, u_new, v_new, a_new)
-
-    def commit_step(self, task: StepTask) -> None:
-        """Make a task of :meth:`prepare_step` the new state (runs it first if needed).
-
-        Parameters
-        ----------
-        task : StepTask, from :meth:`prepare_step` of this integrator, its state unchanged since
-        """
-        task.run()
-        self._rebind(task.u, task.v, task.a)
-
     def step(self, f_next=None) -> None:
         """Advance one ``dt``; ``f_next`` (n,) is the load at the end of the step [N, N m]
         (None = unloaded). ``u``, ``v``, ``a`` are rebound to new arrays (never
         modified in place)."""
-        self.commit_step(self.prepare_step(self._zero if f_next is None else f_next))
+        if f_next is None:
+            f = self._zero
+        else:
+            f = np.ascontiguousarray(f_next, dtype=float)
+            if f.shape != (self.n,):
+                raise ParameterError(f"f_next shape {f.shape} is invalid: must be ({self.n},)")
+        fac = self._factor
+        if not isinstance(fac, _QDLDLFactor):
+            self._advance(self.effective_load(f))
+            return
+        n = self.n
+        u_new, v_new, a_new = np.empty(n), np.empty(n), np.empty(n)
+        _ldl_step_core(*self._mc, *fac._f, self.c, self.u, self.v, self.a, f, self._w1,
+                       self._w2, fac._work, u_new, v_new, a_new)
+        self._rebind(u_new, v_new, a_new)
 
     def step_sparse(self, idx, values) -> None:
         """Advance one ``dt`` with a load given on a few dof only.

@@ -170,33 +170,13 @@ class WindowedNewmark:
         idx : array_like of int, dof indices [-]
         values : array_like of float, loads [N, N m]
         """
-        self.commit_step(self.prepare_step_sparse(idx, values))
-
-    def prepare_step_sparse(self, idx, values):
-        """The step of :meth:`step_sparse` as a :class:`~railexu.fem.solvers.StepTask`
-        (``task.run()``, then :meth:`commit_step`).
-
-        Parameters
-        ----------
-        idx : array_like of int, dof indices in the full numbering, inside the window [-]
-        values : array_like of float, loads on those dof [N, N m]
-        """
         i0, i1 = self.window
         idx = np.asarray(idx, dtype=np.int64)
         if idx.size and (idx.min() < i0 or idx.max() >= i1):
             raise ParameterError(f"load outside the active window ({i0}, {i1}): move the window first")
         f = self._f_couple.copy()
         np.add.at(f, idx - i0, np.asarray(values, dtype=float))
-        return self._w.prepare_step(f)
-
-    def commit_step(self, task) -> None:
-        """Complete a task of :meth:`prepare_step_sparse` (runs it first if needed).
-
-        Parameters
-        ----------
-        task : StepTask, from :meth:`prepare_step_sparse`, the window unchanged since
-        """
-        self._w.commit_step(task)
+        self._w.step(f)
         self._write_back()
 
     def energy(self) -> tuple[float, float]:
