@@ -203,6 +203,12 @@ class RunSpec:
                              "track: 'none' the last track state (the paper's forward stepping, "
                              "first order in dt) or 'secant' its extrapolation 2 u_n - u_(n-1) "
                              "to the end of the step", "-", choices=RAIL_PREDICTORS)
+    reuse_dx: float = _f(1e-9, "a later Newton iterate of a step reuses the step's last contact "
+                         "evaluation (the contact's linearisation in the Newton Jacobian) while "
+                         "every wheel's nominal contact point moved by at most this since then "
+                         "(0: evaluate every iterate), in [0, 1e-4]", "m")
+    reuse_dv: float = _f(1e-5, "... and its velocity changed by at most this (0: evaluate every "
+                         "iterate), in [0, 1e-2]", "m/s")
 
     def __post_init__(self):
         if not self.s_end > self.s_begin:
@@ -222,6 +228,8 @@ class RunSpec:
         check_positive("run.max_lift_time", self.max_lift_time, "s")
         check_choice("run.contact_scan", self.contact_scan, CONTACT_SCANS)
         check_choice("run.rail_predictor", self.rail_predictor, RAIL_PREDICTORS)
+        check_range("run.reuse_dx", self.reuse_dx, 0.0, 1e-4, "m")
+        check_range("run.reuse_dv", self.reuse_dv, 0.0, 1e-2, "m/s")
 
 
 IRREGULARITY_SOURCES = ("none", "spectrum", "file")

@@ -29,6 +29,8 @@ def test_defaults_are_the_papers_case():
     ({"track": {"rail_model": "X3"}}, "track.rail_model"),
     ({"run": {"dt": "fast"}}, "run.dt"),
     ({"run": {"dt": 0.01}}, "run.dt"),
+    ({"run": {"reuse_dx": 1e-3}}, "run.reuse_dx"),
+    ({"run": {"reuse_dv": -1e-5}}, "run.reuse_dv"),
     ({"track": {"gauge": -1.0}}, "track.gauge"),
     ({"vehicle": {"speed_kmh": 0.0}}, "vehicle.speed_kmh"),
     ({"run": {"s_begin": 10.0, "s_end": 5.0}}, "run.s_end"),

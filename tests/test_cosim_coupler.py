@@ -18,13 +18,18 @@ References
   ``delta_0 = (P / C_H)^(2/3)``; the mean contact force is the weight (momentum balance).
 * Order of convergence in ``dt`` of the forward-stepping scheme (the rail state lags by one
   step): measured from runs at ``dt, dt/2, dt/4`` against a run at ``dt/32``.
+* Reuse of a step's last contact evaluation on later Newton iterates: the motion of the
+  nominal contact points against rigid-body kinematics written here (``c = x + R b``,
+  ``v_c = v + omega x R b``); a one-mass vehicle that carries the contact's closed-form
+  Hertz stiffness ``dN/d delta = 1.5 C_H delta^(1/2)`` in its Newton iteration runs as the
+  one that evaluates every iterate.
 """
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from railexu.cosim.coupler import ClockError, Coupler
+from railexu.cosim.coupler import ClockError, Coupler, IterateReuse, nominal_point_motion_core
 from railexu.cosim.flexible import FlexibleRails
 from railexu.cosim.interfaces import WheelLayout
 from railexu.geometry import Alignment, RailLayout, TrackGeometry
@@ -105,12 +110,48 @@ def track():
     return tg, TrackModel.build(tg, p, "S2", 0.0, 60.0), p
 
 
-def _run(track, dt, t_end, v, dz0=0.0, predictor="none", zd0=0.0):
+class LinearizedOneMass(OneMass):
+    """The one-mass vehicle with the contact's stiffness in its Newton iteration: the force it
+    feels between two contact evaluations is the contact's linearisation about the evaluated
+    height, ``F + k (z_eval - z)``, ``k = 2 * 1.5 C_H delta^(1/2)`` (two wheels; Hertz's law
+    differentiated in closed form)."""
+
+    contact_linearized = True
+
+    def __init__(self):
+        super().__init__()
+        self._F = np.zeros((1, 6))
+        self.z_eval = 0.0
+        self.k = 0.0
+
+    def write_loads(self, F, drive=None):
+        self._F = np.array(F)
+        self.z_eval = float(self.ws_pos[0, 2])
+        delta = (max(self._F[0, 2], 0.0) / 2 / C_H) ** (2.0 / 3.0)   # per wheel, Hertz
+        self.k = 2 * 1.5 * C_H * np.sqrt(delta)
+
+    @property
+    def F(self):
+        F = self._F.copy()
+        F[0, 2] += self.k * (self.z_eval - float(self.ws_pos[0, 2]))
+        return F
+
+    @F.setter
+    def F(self, value):
+        self._F = np.array(value)
+
+    def newton_stiffness(self):
+        return self.k
+
+
+def _run(track, dt, t_end, v, dz0=0.0, predictor="none", zd0=0.0, vehicle=OneMass,
+         reuse=None, probe=None):
     """Integrate the one-mass vehicle through the coupler; returns (t, z, Q, w_rail) arrays.
 
     The track starts in static equilibrium under the static wheel loads; the mass starts
     ``dz0`` [m] off the height of static contact (the contact force at t = 0 is then not the
-    track's load: an inconsistent start) with the vertical velocity ``zd0`` [m/s]."""
+    track's load: an inconsistent start) with the vertical velocity ``zd0`` [m/s].
+    ``probe(coupler, vehicle, q, qt)`` is called after every Newton iterate."""
     tg, model, p = track
     rails = FlexibleRails(model, dt, predictor=predictor)
     # static start: the track under the two static wheel loads, the mass at the Hertz approach
@@ -137,8 +178,8 @@ def _run(track, dt, t_end, v, dz0=0.0, predictor="none", zd0=0.0):
 
     cl = tg.alignment.kernel_data
     coup = Coupler(rails, contact, cl, WheelLayout(1), np.array([S0]), dt, drive=None,
-                   limits=None, recorders=[recorder])
-    veh = OneMass()
+                   limits=None, recorders=[recorder], reuse=reuse)
+    veh = vehicle()
     beta, gamma = 0.25, 0.5
     zd, t = float(zd0), 0.0
     coup.evaluate(veh, np.array([S0, z]), np.array([v, zd]), 0.0)
@@ -153,8 +194,11 @@ def _run(track, dt, t_end, v, dz0=0.0, predictor="none", zd0=0.0):
             a = (z - zn - dt * zdn) / (beta * dt * dt) - (1 - 2 * beta) / (2 * beta) * an
             zd = zdn + dt * ((1 - gamma) * an + gamma * a)
             coup.on_iterate(veh, t, it, np.array([x, z]), np.array([v, zd]))
+            if probe is not None:
+                probe(coup, veh, np.array([x, z]), np.array([v, zd]))
             r = MASS * a - (veh.F[0, 2] - MASS * G)
-            dz = -r / (MASS / (beta * dt * dt))
+            k_c = veh.newton_stiffness() if hasattr(veh, "newton_stiffness") else 0.0
+            dz = -r / (MASS / (beta * dt * dt) + k_c)
             z += dz
             if abs(dz) < 1e-13:
                 break
@@ -280,3 +324,85 @@ def test_rail_predictor_is_checked(track):
     from railexu._validate import ParameterError
     with pytest.raises(ParameterError, match="predictor"):
         FlexibleRails(track[1], 1e-4, predictor="quadratic")
+
+
+def test_nominal_point_motion_against_rigid_body_kinematics():
+    """The largest motion of the wheels' nominal contact points between two wheelset states
+    (the criterion of the iterate reuse) equals rigid-body kinematics written here:
+    ``c = x + R b`` with ``b = (0, sign e0, -r0)`` and ``v_c = v + omega x (R b)``."""
+    from scipy.spatial.transform import Rotation
+    rng = np.random.default_rng(3)
+    n_ws, e0, r0 = 3, 0.7975, 0.43
+    ws = np.repeat(np.arange(n_ws), 2).astype(np.int64)
+    sign = np.tile([1.0, -1.0], n_ws)
+    x1, v1, w1 = (rng.normal(size=(n_ws, 3)) for _ in range(3))
+    R1 = Rotation.random(n_ws, random_state=4).as_matrix()
+    # a second state: small changes of every quantity
+    x2 = x1 + 1e-6 * rng.normal(size=(n_ws, 3))
+    v2 = v1 + 1e-4 * rng.normal(size=(n_ws, 3))
+    w2 = w1 + 1e-3 * rng.normal(size=(n_ws, 3))
+    R2 = np.einsum("nij,njk->nik", Rotation.from_rotvec(1e-5 * rng.normal(size=(n_ws, 3))).as_matrix(), R1)
+    ref = (x1[ws].copy(), R1[ws].copy(), v1[ws].copy(), w1[ws].copy())
+    dx, dv = nominal_point_motion_core(ws, sign, e0, r0, x2, R2, v2, w2, *ref)
+    b = np.stack([np.zeros(2 * n_ws), sign * e0, -r0 * np.ones(2 * n_ws)], axis=1)
+    arm1 = np.einsum("kij,kj->ki", R1[ws], b)
+    arm2 = np.einsum("kij,kj->ki", R2[ws], b)
+    c1, c2 = x1[ws] + arm1, x2[ws] + arm2
+    vc1 = v1[ws] + np.cross(w1[ws], arm1)
+    vc2 = v2[ws] + np.cross(w2[ws], arm2)
+    assert dx == pytest.approx(np.abs(c2 - c1).max(), rel=1e-12)
+    assert dv == pytest.approx(np.abs(vc2 - vc1).max(), rel=1e-12)
+    assert nominal_point_motion_core(ws, sign, e0, r0, x1, R1, v1, w1, *ref) == (0.0, 0.0)
+
+
+@pytest.mark.parametrize("data", [{"dx": 0.0}, {"dx": 1e-3}, {"dv": -1.0}])
+def test_iterate_reuse_checks_its_bounds(data):
+    from railexu._validate import ParameterError
+    with pytest.raises(ParameterError, match=next(iter(data))):
+        IterateReuse(**data)
+
+
+def test_reused_iterates_match_evaluated_ones(track):
+    """A one-mass vehicle with the contact's closed-form Hertz stiffness in its Newton
+    iteration (``LinearizedOneMass``), 0.06 s at 30 m/s from 0.1 mm above its static contact
+    height (a bouncing start), with the reuse (1 nm, 10 um/s):
+
+    * at every reused iterate the force the mass feels (the last evaluation's, linearised)
+      equals a fresh Hertz evaluation at the iterate within 0.01 N (the linearisation's error
+      over 1 nm is ``0.5 dk/d delta dx^2``, about 1e-5 N, plus the closed-form stiffness'
+      neglect of the rail inclination, about 3e-3 N);
+    * the first iterate of every step is evaluated, most late iterates are not;
+    * the contact force and the height follow the run that evaluates every iterate within
+      2e-4 of the weight (29 N; measured 1.1e-4, growing over the run: per step the recorded
+      force is that of an iterate within 1 nm of the converged one, ``k dx`` = 2.7 N, and
+      the lightly damped mass-on-track oscillation carries such differences on) and 5 nm;
+    * a vehicle without the contact's linearisation evaluates every iterate."""
+    from railexu.cosim.coupler import wheel_states_core
+    dt, t_end, v = 2e-4, 0.06, 30.0
+    kw = dict(dz0=1e-4)
+    seen = {"n": 0, "err": []}
+
+    def probe(coup, veh, q, qt):
+        if coup.n_reused == seen["n"]:
+            return
+        seen["n"] = coup.n_reused
+        ws = veh.wheelset_states(q, qt)
+        b = [np.empty_like(a) for a in coup._wheel_buf]
+        wheel_states_core(coup._ws, *ws, *b)
+        rails = coup.rails.sections(coup._side, coup.kin.s_wheel)
+        out, _, _ = coup.contact.evaluate(*b, *rails)
+        seen["err"].append(abs(out[0, 2] + out[1, 2] - veh.F[0, 2]))
+
+    ra, ca, _ = _run(track, dt, t_end, v, vehicle=LinearizedOneMass, **kw)
+    rb, cb, _ = _run(track, dt, t_end, v, vehicle=LinearizedOneMass, reuse=IterateReuse(),
+                     probe=probe, **kw)
+    n = cb.n_steps
+    assert ca.n_reused == 0 and cb.n_reused > 0.3 * n
+    assert len(seen["err"]) == cb.n_reused and max(seen["err"]) < 0.01
+    assert cb.n_eval >= n + 1                      # every step's first iterate (+ the start)
+    assert cb.n_eval < 0.85 * ca.n_eval
+    np.testing.assert_allclose(rb["Q"], ra["Q"], rtol=0, atol=2e-4 * MASS * G)
+    np.testing.assert_allclose(rb["z"], ra["z"], rtol=0, atol=5e-9)
+    assert np.ptp(ra["Q"]) > 0.2 * MASS * G       # the start bounces: the forces change
+    _, cc, _ = _run(track, dt, 0.01, v, reuse=IterateReuse(), **kw)
+    assert cc.n_reused == 0

@@ -83,7 +83,7 @@ def curve_runs():
     tg = TrackGeometry.case_study()
     kw = dict(s_start=200.0, s_end=203.0, dt=2e-4, progress=False, newton_tol=1e-6)
     return (run_vehicle(tg, contact_jacobian=False, **kw),
-            run_vehicle(tg, contact_jacobian=True, **kw))
+            run_vehicle(tg, contact_jacobian=True, contact_reuse=None, **kw))
 
 
 def test_connectors_leave_the_physics_unchanged(curve_runs):
@@ -108,3 +108,51 @@ def test_connectors_reduce_the_contact_evaluations(curve_runs):
     a, b = curve_runs
     ea, eb = a.n_contact_evaluations / a.n_steps, b.n_contact_evaluations / b.n_steps
     assert eb < 0.7 * ea, (ea, eb)
+
+
+def test_reused_iterates_feel_the_contact(monkeypatch):
+    """Newton iterates that reuse the step's last contact evaluation
+    (:class:`railexu.cosim.coupler.IterateReuse`, the defaults) on the paper's curve,
+    200-201.5 m (flange contact on the leading outer wheel): the force each wheelset feels
+    there, the evaluated iterate's load plus the connectors' linear change
+    (``F_eval + c(x_eval) - c(x)``, ``c`` the cancelling correction, equal to Exudyn's
+    connector output by the test above), agrees with a fresh full contact evaluation at the
+    iterate within 15 N on wheelset loads up to 170 kN (measured 12.2 N, in the vertical force
+    of the rear wheelset: the hysteretic normal damping, whose measured damping is up to 1 m
+    old, over the 10 um/s of the criterion; below the up to 50 N that the Newton tolerance
+    1e-4 itself leaves, see :func:`railexu.cosim.run_vehicle`); the moments within 5 N m.
+    Most steps reuse at least one iterate."""
+    from railexu.cosim.coupler import Coupler
+    rows = []
+    orig = Coupler.on_iterate
+
+    def on_iterate(self, vehicle, t, newton_it, q, qt):
+        n0 = self.n_reused
+        orig(self, vehicle, t, newton_it, q, qt)
+        if self.n_reused == n0:
+            return
+        jac = vehicle.jacobian
+        pos, _, vel, omega = (np.ascontiguousarray(a[0::2]) for a in self._wheel_buf)
+        felt = vehicle._F + jac.correction(pos, vel, omega)   # the loads written, x_eval
+        vehicle.wheelset_states(q, qt)
+        felt = felt - jac.correction(vehicle.ws_pos, vehicle.ws_vel, vehicle.ws_omega)
+        keep = (self.out_wheel.copy(), self.qyx.copy(), self.n_active.copy(),
+                [b.copy() for b in self._wheel_buf])
+        self.evaluate(vehicle, q, qt, t, write=False, full=True)
+        fresh = self.out_wheel[0::2, :6] + self.out_wheel[1::2, :6]
+        rows.append((np.abs(felt[:, :3] - fresh[:, :3]).max(),
+                     np.abs(felt[:, 3:] - fresh[:, 3:]).max(), np.abs(fresh[:, :3]).max()))
+        self.out_wheel, self.qyx, self.n_active = keep[:3]
+        for d, s in zip(self._wheel_buf, keep[3]):
+            d[...] = s
+        vehicle.wheelset_states(q, qt)
+
+    monkeypatch.setattr(Coupler, "on_iterate", on_iterate)
+    res = run_vehicle(TrackGeometry.case_study(), s_start=200.0, s_end=201.5, dt=2e-4,
+                      progress=False)
+    a = np.array(rows)
+    print(f"reused {len(a)} of {res.n_steps} steps: force max {a[:, 0].max():.2f} N, "
+          f"median {np.median(a[:, 0]):.2f} N; moment max {a[:, 1].max():.2f} N m")
+    assert res.info["n_reused"] == len(a) > 0.4 * res.n_steps
+    assert a[:, 2].max() > 1.2e5
+    assert a[:, 0].max() < 15.0 and a[:, 1].max() < 5.0

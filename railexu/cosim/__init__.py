@@ -5,6 +5,8 @@
 * :mod:`~railexu.cosim.coupler`: the Coupler (the forward-stepping scheme);
 * its parts: :mod:`~railexu.cosim.kinematics` (wheel kinematics on the centreline),
   :mod:`~railexu.cosim.drive` (speed drive), :class:`~railexu.cosim.coupler.NewtonRelaxation`,
+  :class:`~railexu.cosim.coupler.IterateReuse` (late Newton iterates on the contact's
+  linearisation),
   :mod:`~railexu.cosim.recording` (channels, progress), :mod:`~railexu.cosim.monitor`
   (instability), :mod:`~railexu.cosim.frames` (visualisation frames);
 * :mod:`~railexu.cosim.flexible`: the FE track as a RailProvider;

@@ -14,7 +14,10 @@ One step ``t_n -> t_{n+1} = t_n + dt`` of the reference paper's forward-stepping
     (:meth:`Coupler.write_loads`, the one place where the loads of an iterate are written),
     with the drive (:class:`~railexu.cosim.drive.SpeedDrive`, sampled at the step's first
     evaluated iterate and held on the later ones). Late iterates are relaxed
-    (:class:`NewtonRelaxation`). The contact's stiffness and damping, measured by finite
+    (:class:`NewtonRelaxation`). A later iterate of the step whose wheels hardly moved since
+    the step's last evaluation reuses that evaluation (:class:`IterateReuse`): on a vehicle
+    whose Newton Jacobian carries the contact's stiffness and damping, the wheelsets then feel
+    the contact's linearisation about the evaluated iterate. The contact's stiffness and damping, measured by finite
     differences of this evaluation (:meth:`Coupler.contact_jacobian`, every
     ``jacobian_every`` metres), go to the vehicle's Newton Jacobian
     (``vehicle.set_contact_jacobian``; :class:`railexu.vehicle.jacobian.ContactJacobian`,
@@ -33,15 +36,18 @@ a vehicle of its own (no Exudyn needed).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numba
 import numpy as np
 
-from .._validate import ParameterError, check_positive
+from .._validate import ParameterError, check_positive, check_range
 from .interfaces import RailLoads, RailState, StepRecord, WheelLayout
 from .kinematics import WheelKinematics
 from .monitor import InstabilityLimits, InstabilityMonitor
 
-__all__ = ["Coupler", "NewtonRelaxation", "ClockError", "wheel_states_core"]
+__all__ = ["Coupler", "NewtonRelaxation", "IterateReuse", "ClockError", "wheel_states_core",
+           "nominal_point_motion_core"]
 
 
 @numba.njit(cache=True)
@@ -64,6 +70,90 @@ def wheel_states_core(wheel_ws, ws_pos, ws_rot, ws_vel, ws_omega, pos, rot, vel,
             omega[k, a] = ws_omega[i, a]
             for b in range(3):
                 rot[k, a, b] = ws_rot[i, a, b]
+
+
+@numba.njit(cache=True)
+def nominal_point_motion_core(wheel_ws, wheel_sign, e0, r0, ws_pos, ws_rot, ws_vel, ws_omega,
+                              pos, rot, vel, omega):
+    """The largest motion of the wheels' nominal contact points between two wheelset states.
+
+    The nominal contact point of a wheel is ``c = x + R (0, sign e0, -r0)`` (wheelset frame:
+    ``x`` forward, ``y`` along the axle to the left, ``z`` up), its velocity
+    ``v + omega x (c - x)``.
+
+    Parameters
+    ----------
+    wheel_ws : ndarray (n_wheels,) int64, wheelset of each wheel
+    wheel_sign : ndarray (n_wheels,) float, +1 left wheel, -1 right wheel
+    e0 : float, half the distance between the tape circles [m]
+    r0 : float, nominal rolling radius [m]
+    ws_pos, ws_vel, ws_omega : ndarray (n_wheelsets, 3), the new state: centres [m], velocities
+        [m/s], angular velocities [rad/s] (global)
+    ws_rot : ndarray (n_wheelsets, 3, 3), the new rotation matrices
+    pos, rot, vel, omega : ndarray (n_wheels, ...), the reference state per wheel (the working
+        arrays of the last contact evaluation, :func:`wheel_states_core`)
+
+    Returns
+    -------
+    (dx [m], dv [m/s]): the largest component of the change of a nominal contact point's
+    position and of its velocity
+    """
+    dx = 0.0
+    dv = 0.0
+    an = np.empty(3)   # arms c - x of the new and the reference state
+    ar = np.empty(3)
+    for k in range(wheel_ws.shape[0]):
+        i = wheel_ws[k]
+        by = wheel_sign[k] * e0
+        for a in range(3):
+            an[a] = ws_rot[i, a, 1] * by - ws_rot[i, a, 2] * r0
+            ar[a] = rot[k, a, 1] * by - rot[k, a, 2] * r0
+        for a in range(3):
+            b = (a + 1) % 3
+            c = (a + 2) % 3
+            d = abs((ws_pos[i, a] - pos[k, a]) + (an[a] - ar[a]))
+            if d > dx:
+                dx = d
+            vn = ws_vel[i, a] + ws_omega[i, b] * an[c] - ws_omega[i, c] * an[b]
+            vr = vel[k, a] + omega[k, b] * ar[c] - omega[k, c] * ar[b]
+            d = abs(vn - vr)
+            if d > dv:
+                dv = d
+    return dx, dv
+
+
+@dataclass(frozen=True)
+class IterateReuse:
+    """When a later Newton iterate of a step reuses the step's last contact evaluation.
+
+    A Newton iterate after the step's first evaluated one skips the contact evaluation while
+    every wheel's nominal contact point (:func:`nominal_point_motion_core`) moved by at most
+    ``dx`` and its velocity changed by at most ``dv`` since the step's last evaluation. The
+    loads of that evaluation stay in place; on a vehicle whose Newton Jacobian carries the
+    contact's stiffness and damping (``vehicle.contact_linearized``, the connectors of
+    :class:`railexu.vehicle.jacobian.ContactJacobian`) the wheelsets then feel the contact's
+    linearisation about the evaluated iterate, ``F + K dx + D dv``, and the iteration
+    converges on it. The force error is that of the linearisation over the motion: for the
+    contact Jacobian's ``K`` and ``D``, measured every metre, it is dominated by the
+    hysteretic normal damping (its damping changes with the approach and its rate); measured
+    on the paper's curve with the defaults, at most 12.2 N on wheelset loads up to 170 kN,
+    below what the Newton tolerance 1e-4 itself leaves (up to 50 N against 1e-6). Vehicles
+    without the contact's linearisation evaluate every iterate. The defaults skip the
+    evaluation on about 0.7 iterates per step of the paper's case (2.85 -> 2.12 contact
+    evaluations per step).
+
+    Parameters
+    ----------
+    dx : float, largest motion of a nominal contact point since the last evaluation [m]
+    dv : float, largest change of a nominal contact point's velocity [m/s]
+    """
+
+    dx: float = 1e-9
+    dv: float = 1e-5
+
+    def __post_init__(self):
+        check_range("dx", self.dx, 0.0, 1e-4, "m", lo_open=True)
+        check_range("dv", self.dv, 0.0, 1e-2, "m/s", lo_open=True)
 
 
 class ClockError(RuntimeError):
@@ -126,17 +216,21 @@ class Coupler:
         the wheelset centres [N] (tests: derailment by a lateral push)
     recorders : sequence of callables ``recorder(StepRecord)``, called after every accepted
         step, after the rails advanced and after the instability monitor
+    reuse : IterateReuse or None, later Newton iterates of a step reuse the step's last
+        evaluation while the wheels hardly moved (only on a vehicle with
+        ``contact_linearized``; None: every iterate is evaluated)
 
     Attributes
     ----------
     n_eval : int, contact evaluations so far
+    n_reused : int, Newton iterates that reused the step's last evaluation
     stop_reason : str or None, the monitor's reason to stop
     """
 
     def __init__(self, rails, contact, centreline, layout: WheelLayout, s_ws0, dt: float,
                  drive=None, limits: InstabilityLimits | None = InstabilityLimits(),
                  relaxation: NewtonRelaxation | None = None, exact_post: bool = False,
-                 external_loads=None, recorders=()):
+                 external_loads=None, recorders=(), reuse: IterateReuse | None = None):
         if dt is not None:
             check_positive("dt", dt, "s")
         self.rails = rails
@@ -155,7 +249,11 @@ class Coupler:
         self.monitor = InstabilityMonitor(limits, contact.r0, getattr(rails, "crown_height", 0.0),
                                           layout.n_wheels)
         self.recorders = list(recorders)
+        self.reuse = reuse
+        self.n_reused = 0
         self._side = layout.wheel_side
+        self._sign = np.where(self._side == 0, 1.0, -1.0)
+        self._r0 = float(np.max(np.atleast_1d(contact.r0)))
         self._ws = layout.wheel_ws
         n = layout.n_wheels
         # the wheelset states per wheel (working arrays of the contact evaluation)
@@ -249,7 +347,18 @@ class Coupler:
         vehicle.write_loads(F, drive)
 
     def on_iterate(self, vehicle, t: float, newton_it: int, q, qt) -> None:
-        """Contact on the current Newton iterate ``newton_it`` (0-based) of the step to ``t``."""
+        """Contact on the current Newton iterate ``newton_it`` (0-based) of the step to ``t``
+        (or the step's last evaluation reused, :class:`IterateReuse`)."""
+        ru = self.reuse
+        if (ru is not None and not self._fresh_step
+                and getattr(vehicle, "contact_linearized", False)):
+            ws = vehicle.wheelset_states(q, qt)
+            dx, dv = nominal_point_motion_core(self._ws, self._sign, self.kin.e0,
+                                               self._r0, *ws, *self._wheel_buf)
+            if dx <= ru.dx and dv <= ru.dv:
+                self.n_reused += 1
+                self._q_last = q
+                return
         relax = self.relaxation.factor(newton_it)
         self.evaluate(vehicle, q, qt, t, relax=relax, full=(newton_it == 0 or self._fresh_step))
         self._fresh_step = False

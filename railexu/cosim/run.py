@@ -36,6 +36,7 @@ from ..vehicle.contact_adapter import default_wheel_contact
 from ..vehicle.parameters import TrainParameters, VehicleParameters
 from ..vehicle.rigid import RigidRails
 from .flexible import FlexibleRails
+from .coupler import IterateReuse
 from .monitor import InstabilityLimits, SimulationError
 from .runner import run_vehicle, static_drop, train_layout
 from . import frames as _frames
@@ -257,6 +258,9 @@ def run_case(case: Case | str | Path, out_dir: str | Path | None = None, progres
         res = run_vehicle(geometry, vparams, speed=case.vehicle.speed, s_start=case.run.s_begin,
                           s_end=case.run.s_end, dt=dt, rail_provider=rails, progress=progress,
                           contact=contact, recorders=hooks, train=train,
+                          contact_reuse=(IterateReuse(case.run.reuse_dx, case.run.reuse_dv)
+                                         if case.run.reuse_dx > 0 and case.run.reuse_dv > 0
+                                         else None),
                           limits=InstabilityLimits(max_rise=case.run.max_rise, max_lateral=case.run.max_lateral,
                                                    max_lift_time=case.run.max_lift_time))
     except SimulationError as exc:
@@ -270,6 +274,7 @@ def run_case(case: Case | str | Path, out_dir: str | Path | None = None, progres
         "contact_callback_seconds": float(getattr(res, "callback_time", 0.0) or 0.0),
         "track_seconds": float(getattr(rails, "track_seconds", 0.0)),
         "n_contact_evaluations": int(getattr(res, "n_contact_evaluations", 0) or 0),
+        "n_contact_reused": int((getattr(res, "info", None) or {}).get("n_reused", 0)),
         "max_constraint_error": float(np.max(channels["constraint_error"])) if channels.get(
             "constraint_error") is not None and len(channels["constraint_error"]) else None,
     })

@@ -42,7 +42,7 @@ from ..vehicle.model import build_vehicle
 from ..vehicle.parameters import TrainParameters, VehicleParameters
 from ..vehicle.rigid import RigidRails
 from ..vehicle.run import curving_offsets, solver_settings
-from .coupler import Coupler
+from .coupler import Coupler, IterateReuse
 from .drive import SpeedDrive
 from .interfaces import WheelLayout
 from .monitor import InstabilityLimits, SimulationError
@@ -173,7 +173,8 @@ def make_vehicle(geometry, params: VehicleParameters, speed: float, s_start: flo
                  drive_frequency: float = 0.3, static: bool = True, lateral_offset=None,
                  quasi_static_start: bool | str = True, dt: float | None = None,
                  train: TrainParameters | None = None, recorders=(), external_loads=None,
-                 contact_jacobian: bool = True, contact_jacobian_every: float | None = 1.0):
+                 contact_jacobian: bool = True, contact_jacobian_every: float | None = 1.0,
+                 contact_reuse: IterateReuse | None = None):
     """Build, place, equilibrate and couple the vehicle (not yet integrated).
 
     Parameters
@@ -207,6 +208,9 @@ def make_vehicle(geometry, params: VehicleParameters, speed: float, s_start: flo
         measurements of the contact's Jacobian [m] (None: once, at the initial state; the
         default 1 m: measured on the paper's curve, 200-204 m, 2.56 contact evaluations per
         step against 3.10 with one measurement and 7.89 without the connectors)
+    contact_reuse : IterateReuse or None, later Newton iterates of a step reuse the step's last
+        contact evaluation while the wheels hardly moved (with ``contact_jacobian`` only;
+        :class:`~railexu.cosim.coupler.IterateReuse`); None: every iterate is evaluated
 
     Returns
     -------
@@ -245,7 +249,7 @@ def make_vehicle(geometry, params: VehicleParameters, speed: float, s_start: flo
     channels = ChannelRecorder(cl)
     coup = Coupler(rail_provider, contact, cl, lay, np.array(model.s_bodies["wheelset"], float),
                    dt, drive=drive, limits=limits, external_loads=external_loads,
-                   recorders=[channels, *recorders])
+                   recorders=[channels, *recorders], reuse=contact_reuse)
     coup.channel_recorder = channels
     adapter = ExudynVehicleAdapter(model, coup, jacobian=jac)
     adapter.install()
@@ -268,7 +272,8 @@ def run_vehicle(geometry, params: VehicleParameters | None = None, speed: float 
                 external_loads=None, lateral_offset=None,
                 quasi_static_start: bool | str = True, recorders=(),
                 train: TrainParameters | None = None,
-                contact_jacobian: bool = True) -> VehicleRunResult:
+                contact_jacobian: bool = True,
+                contact_reuse: IterateReuse | None = IterateReuse()) -> VehicleRunResult:
     """Run the vehicle (or train) at constant speed from ``s_start`` to ``s_end`` (leading
     wheelset).
 
@@ -299,6 +304,10 @@ def run_vehicle(geometry, params: VehicleParameters | None = None, speed: float 
     contact_jacobian : bool, the contact's stiffness and damping in Exudyn's Newton Jacobian
         (:func:`make_vehicle`); with it Exudyn updates the Jacobian once per step
         (``modifiedNewtonJacUpdatePerStep``)
+    contact_reuse : IterateReuse or None, later Newton iterates of a step reuse the step's
+        last contact evaluation while the wheels hardly moved (with ``contact_jacobian``;
+        :class:`~railexu.cosim.coupler.IterateReuse`, default 1 nm and 10 um/s); None: every
+        iterate is evaluated
 
     Returns
     -------
@@ -333,7 +342,8 @@ def run_vehicle(geometry, params: VehicleParameters | None = None, speed: float 
                                lateral_offset=lateral_offset,
                                quasi_static_start=quasi_static_start, dt=dt, train=train,
                                recorders=[*recorders, *([bar] if bar is not None else [])],
-                               external_loads=external_loads, contact_jacobian=contact_jacobian)
+                               external_loads=external_loads, contact_jacobian=contact_jacobian,
+                               contact_reuse=contact_reuse)
     t0 = _time.perf_counter()
     err = None
     try:
@@ -355,7 +365,8 @@ def run_vehicle(geometry, params: VehicleParameters | None = None, speed: float 
                                  "n_wheelsets": coup.layout.n_wheelsets,
                                  "n_coaches": 1 if train is None else train.n_coaches,
                                  "n_rotvec_resets": coup.vehicle.rotvec_reset.n_resets,
-                                 "n_relaxed": coup.relaxation.n_relaxed})
+                                 "n_relaxed": coup.relaxation.n_relaxed,
+                                 "n_reused": coup.n_reused})
     if coup.stop_reason is not None:
         raise SimulationError(f"vehicle run stopped: {coup.stop_reason}", res)
     if err is not None:

@@ -263,6 +263,13 @@ class ExudynVehicleAdapter:
         return self.coupler.keep_going
 
     # ------------------------------------------------------------------ for the coupler
+    @property
+    def contact_linearized(self) -> bool:
+        """True when the Newton Jacobian carries the contact's stiffness and damping (the
+        connectors of the contact Jacobian): a Newton iterate without a new contact evaluation
+        then sees the contact's linearisation about the last evaluated iterate."""
+        return self.jacobian is not None
+
     def wheelset_states(self, q, qt):
         """``(pos (m,3) [m], rot (m,3,3), vel (m,3) [m/s], omega (m,3) [rad/s])`` of the
         wheelsets at the coordinates ``q`` and velocities ``qt`` (working arrays)."""
