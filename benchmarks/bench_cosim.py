@@ -13,6 +13,8 @@ For the checkout in the working directory ("new") and for the commit ``REF`` ("o
 the tree, one after the other, and reports per accepted step:
 
 * ``evals_per_step``: contact evaluations of all wheels per step (Newton iterates + extra);
+  ``reused_per_step``: Newton iterates per step that reused the step's last evaluation
+  (``summary.json`` ``n_contact_reused``; 0 for trees without the iterate reuse);
 * ``us_per_eval``: wall time of one coupling evaluation (state read, kinematics, rail
   sections, the compiled contact, load writes) [us], and ``us_contact_core`` the part spent
   in the contact adapter's compiled call;
@@ -138,6 +140,7 @@ def worker(case_path: str, overrides: dict, out_json: str, out_dir: str | None =
         "us_callbacks": cb / n * 1e6, "us_exudyn": (solve - cb) / n * 1e6,
         "n_contact_evaluations": s.get("n_contact_evaluations"),
         "summary_evals_per_step": (s.get("n_contact_evaluations") or 0) / n,
+        "reused_per_step": (s.get("n_contact_reused") or 0) / n,
         "n_free_dof": s.get("n_free_dof"),
     }
     Path(out_json).write_text(json.dumps(out, indent=1))
@@ -169,6 +172,7 @@ def _run_tree(tree: Path, case: str, overrides: dict, out_dir: str | None) -> di
 ROWS = (("dynamic_seconds", "dynamic analysis [s]", "{:.2f}"), ("steps", "steps", "{:d}"),
         ("us_step", "per step [us]", "{:.0f}"),
         ("evals_per_step", "contact evaluations / step", "{:.2f}"),
+        ("reused_per_step", "reused Newton iterates / step", "{:.2f}"),
         ("us_per_eval", "per evaluation of all wheels [us]", "{:.1f}"),
         ("us_contact_core", "  of it the contact core [us]", "{:.1f}"),
         ("us_contact_per_step", "contact per step [us]", "{:.0f}"),
@@ -182,7 +186,8 @@ def _table(results: dict) -> str:
     names = list(results)
     lines = [f"{'':34s}" + "".join(f"{n:>14s}" for n in names)]
     for key, label, fmt in ROWS:
-        lines.append(f"{label:34s}" + "".join(f"{fmt.format(results[n][key]):>14s}" for n in names))
+        lines.append(f"{label:34s}" + "".join(f"{fmt.format(results[n].get(key, 0.0)):>14s}"
+                                               for n in names))
     if len(names) == 2 and results[names[1]]["dynamic_seconds"]:
         lines.append(f"{'ratio new/old (dynamic analysis)':34s}"
                      f"{results[names[0]]['dynamic_seconds'] / results[names[1]]['dynamic_seconds']:>14.3f}")
