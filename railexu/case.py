@@ -207,8 +207,9 @@ class RunSpec:
                          "evaluation (the contact's linearisation in the Newton Jacobian) while "
                          "every wheel's nominal contact point moved by at most this since then "
                          "(0: evaluate every iterate), in [0, 1e-4]", "m")
-    reuse_dv: float = _f(1e-5, "... and its velocity changed by at most this (0: evaluate every "
-                         "iterate), in [0, 1e-2]", "m/s")
+    reuse_dv: float = _f(1e-5, "the iterate reuse of run.reuse_dx also needs every wheel's "
+                         "nominal contact point velocity to have changed by at most this "
+                         "(0: evaluate every iterate), in [0, 1e-2]", "m/s")
 
     def __post_init__(self):
         if not self.s_end > self.s_begin:
