@@ -17,9 +17,10 @@ One step ``t_n -> t_{n+1} = t_n + dt`` of the reference paper's forward-stepping
     (:class:`NewtonRelaxation`). A later iterate of the step whose wheels hardly moved since
     the step's last evaluation reuses that evaluation (:class:`IterateReuse`): on a vehicle
     whose Newton Jacobian carries the contact's stiffness and damping, the wheelsets then feel
-    the contact's linearisation about the evaluated iterate. The contact's stiffness and damping, measured by finite
-    differences of this evaluation (:meth:`Coupler.contact_jacobian`, every
-    ``jacobian_every`` metres), go to the vehicle's Newton Jacobian
+    the contact's linearisation about the evaluated iterate. The contact's stiffness and
+    damping, measured by finite differences of this evaluation
+    (:meth:`Coupler.contact_jacobian`, every ``jacobian_every`` metres), go to the vehicle's
+    Newton Jacobian
     (``vehicle.set_contact_jacobian``; :class:`railexu.vehicle.jacobian.ContactJacobian`,
     whose connector forces the adapter cancels, so the converged state is unchanged).
 (b) **Acceptance of the step** (:meth:`Coupler.on_accept`): the contact state is committed;
