@@ -184,3 +184,35 @@ def test_kernels_clamp_to_the_stations():
     out = np.array([al.s_max - 1.0])
     centreline_project(*data, p, out, 4)
     assert out[0] == al.s_max
+
+
+def test_speed_drive_on_a_circle():
+    """The speed drive's centreline kernel (``drive_tangent_core``) and force on the helix
+    above, against the closed forms: a car body at ``r(s) + y l(s) + z n(s)`` projects to
+    ``s`` (from a guess 5 cm off), the tangent is ``Rz(psi) Ry(-theta) e_x``; the PD force
+    along it is ``k (s0 + v t - s) + c (v - v . t)`` with ``k = M (2 pi f)^2``,
+    ``c = 2 M (2 pi f)`` (module docstring of railexu.cosim.drive)."""
+    from railexu.cosim.drive import SpeedDrive, drive_tangent_core
+    k_c, grade, L = 1.0 / R, 0.02, 400.0
+    al = Alignment(stations=[0.0, L], curvature=[k_c, k_c], cant=[H, H], grade=[grade, grade],
+                   cant_base=D)
+    theta, phi = np.arcsin(grade), -np.arcsin(H / D)
+    rp = np.sqrt(1.0 - grade ** 2) * R
+    s, y, z = 123.4, 0.3, 1.2
+    A = _rz(k_c * s) @ _ry(-theta) @ _rx(phi)
+    p = np.array([rp * np.sin(k_c * s), rp * (1.0 - np.cos(k_c * s)), grade * s])
+    p = p + y * A[:, 1] + z * A[:, 2]
+    s_est = np.array([s + 0.05])
+    tg = np.empty(3)
+    drive_tangent_core(*al.kernel_data, p.reshape(1, 3), s_est, tg)
+    assert s_est[0] == pytest.approx(s, abs=1e-9)
+    np.testing.assert_allclose(tg, A[:, 0], atol=1e-12)
+    M, speed, f_d, t = 4.0e4, 30.0, 0.3, 0.5
+    drive = SpeedDrive(al.kernel_data, M, speed, s0=s - speed * t + 0.01, frequency=f_d)
+    drive.s_cb[0] = s + 0.05
+    v = 29.0 * A[:, 0] + 0.2 * A[:, 1]
+    F = drive.force(p, v, t)
+    w = 2 * np.pi * f_d
+    f = M * w * w * 0.01 + 2 * M * w * (speed - 29.0)   # s_ref - s = 0.01 m, v . t = 29 m/s
+    assert drive.force_value == pytest.approx(f, rel=1e-9)
+    np.testing.assert_allclose(F, f * A[:, 0], rtol=1e-9, atol=1e-9)

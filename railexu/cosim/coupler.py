@@ -31,7 +31,8 @@ One step ``t_n -> t_{n+1} = t_n + dt`` of the reference paper's forward-stepping
 
 The vehicle is reached only through a duck-typed adapter (``railexu.vehicle.adapter``) with
 ``wheelset_states(q, qt)``, ``carbody_translation(q, qt)``, ``write_loads(F, drive)``,
-``spin(qt)`` and, for the recorders, ``carbody_states()``, ``bogie_points()``,
+``spin(qt)`` (``F`` is the coupler's working array, overwritten by the next write: copy it to
+keep it) and, for the recorders, ``carbody_states()``, ``bogie_points()``,
 ``constraint_error(ws_pos, ws_rot)``, ``coupler_forces()``; a test can drive the coupler with
 a vehicle of its own (no Exudyn needed).
 """
@@ -48,7 +49,7 @@ from .kinematics import WheelKinematics
 from .monitor import InstabilityLimits, InstabilityMonitor
 
 __all__ = ["Coupler", "NewtonRelaxation", "IterateReuse", "ClockError", "wheel_states_core",
-           "nominal_point_motion_core"]
+           "nominal_point_motion_core", "wheelset_loads_core"]
 
 
 @numba.njit(cache=True)
@@ -71,6 +72,21 @@ def wheel_states_core(wheel_ws, ws_pos, ws_rot, ws_vel, ws_omega, pos, rot, vel,
             omega[k, a] = ws_omega[i, a]
             for b in range(3):
                 rot[k, a, b] = ws_rot[i, a, b]
+
+
+@numba.njit(cache=True)
+def wheelset_loads_core(out_wheel, F):
+    """Per wheelset the sum of its two wheels' rows, ``F[i] = out[2 i] + out[2 i + 1]``.
+
+    Parameters
+    ----------
+    out_wheel : ndarray (2 n_wheelsets, 12), per wheel the force [N] and moment [N m] on the
+        wheelset centre and on the rail section (wheel ``2 i + side`` on wheelset ``i``)
+    F : ndarray (n_wheelsets, 12), output
+    """
+    for i in range(F.shape[0]):
+        for a in range(F.shape[1]):
+            F[i, a] = out_wheel[2 * i, a] + out_wheel[2 * i + 1, a]
 
 
 @numba.njit(cache=True)
@@ -261,6 +277,7 @@ class Coupler:
         self._wheel_buf = (np.empty((n, 3)), np.empty((n, 3, 3)), np.empty((n, 3)),
                            np.empty((n, 3)))
         self.out_wheel = np.zeros((n, 12))
+        self._F_ws = np.zeros((layout.n_wheelsets, 12))
         self.qyx = np.zeros((n, 3))
         self.n_active = np.zeros(n, np.int64)
         self.rail_state: RailState | None = None
@@ -332,8 +349,8 @@ class Coupler:
 
         The one place where the loads of an iterate are written.
         """
-        out_wheel = self.out_wheel
-        F = out_wheel[0::2] + out_wheel[1::2]
+        F = self._F_ws
+        wheelset_loads_core(self.out_wheel, F)
         if self.external_loads is not None:
             F = F.copy()
             F[:, 0:3] += np.asarray(self.external_loads(t), float).reshape(-1, 3)

@@ -13,12 +13,37 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from .._validate import check_nonnegative, check_positive
 from ..geometry.centreline import CentrelineData, centreline_eval, centreline_project
 
-__all__ = ["SpeedDrive"]
+__all__ = ["SpeedDrive", "drive_tangent_core"]
+
+
+@numba.njit(cache=True)
+def drive_tangent_core(stations, curvature, grade, cant, heading, cant_base, grid, position,
+                       tangent, p, s, tg):
+    """Arc length and centreline tangent at a body (one numba call for the drive).
+
+    Parameters
+    ----------
+    stations, curvature, grade, cant, heading, cant_base, grid, position, tangent :
+        the centreline, ``*data`` of a :class:`~railexu.geometry.centreline.CentrelineData`
+    p : ndarray (1, 3), the body's position [m]
+    s : ndarray (1,), arc length of the closest centreline point [m], in: the last estimate,
+        out: updated by two Newton iterations (``centreline_project``)
+    tg : ndarray (3,), output unit tangent of the centreline at ``s`` [-]
+    """
+    centreline_project(stations, curvature, grade, cant, heading, cant_base, grid, position,
+                       tangent, p, s, 2)
+    pc = np.empty(3)
+    fr = np.empty((3, 3))
+    centreline_eval(stations, curvature, grade, cant, heading, cant_base, grid, position,
+                    tangent, s[0], pc, fr)
+    for i in range(3):
+        tg[i] = fr[i, 0]
 
 
 class SpeedDrive:
@@ -55,12 +80,8 @@ class SpeedDrive:
     def force(self, p: np.ndarray, v: np.ndarray, t: float) -> np.ndarray:
         """Global drive force on the car body [N] at position ``p`` [m], velocity ``v`` [m/s],
         time ``t`` [s]."""
-        c = self.centre
-        centreline_project(*c, p[None, :], self.s_cb, 2)
-        pc = np.empty(3)
-        fr = np.empty((3, 3))
-        centreline_eval(*c, self.s_cb[0], pc, fr)
-        tg = fr[:, 0]
+        tg = np.empty(3)
+        drive_tangent_core(*self.centre, p.reshape(1, 3), self.s_cb, tg)
         sdot = float(v @ tg)
         f = (self.k * (self.s_cb0 + self.speed * t - self.s_cb[0])
              + self.c * (self.speed - sdot))
