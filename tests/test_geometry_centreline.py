@@ -204,7 +204,7 @@ def test_speed_drive_on_a_circle():
     p = p + y * A[:, 1] + z * A[:, 2]
     s_est = np.array([s + 0.05])
     tg = np.empty(3)
-    drive_tangent_core(*al.kernel_data, p.reshape(1, 3), s_est, tg)
+    drive_tangent_core(p.reshape(1, 3), s_est, tg, *al.kernel_data)
     assert s_est[0] == pytest.approx(s, abs=1e-9)
     np.testing.assert_allclose(tg, A[:, 0], atol=1e-12)
     M, speed, f_d, t = 4.0e4, 30.0, 0.3, 0.5

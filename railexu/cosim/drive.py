@@ -23,18 +23,18 @@ __all__ = ["SpeedDrive", "drive_tangent_core"]
 
 
 @numba.njit(cache=True)
-def drive_tangent_core(stations, curvature, grade, cant, heading, cant_base, grid, position,
-                       tangent, p, s, tg):
+def drive_tangent_core(p, s, tg, stations, curvature, grade, cant, heading, cant_base, grid,
+                       position, tangent):
     """Arc length and centreline tangent at a body (one numba call for the drive).
 
     Parameters
     ----------
-    stations, curvature, grade, cant, heading, cant_base, grid, position, tangent :
-        the centreline, ``*data`` of a :class:`~railexu.geometry.centreline.CentrelineData`
     p : ndarray (1, 3), the body's position [m]
     s : ndarray (1,), arc length of the closest centreline point [m], in: the last estimate,
         out: updated by two Newton iterations (``centreline_project``)
     tg : ndarray (3,), output unit tangent of the centreline at ``s`` [-]
+    stations, curvature, grade, cant, heading, cant_base, grid, position, tangent :
+        the centreline, ``*data`` of a :class:`~railexu.geometry.centreline.CentrelineData`
     """
     centreline_project(stations, curvature, grade, cant, heading, cant_base, grid, position,
                        tangent, p, s, 2)
@@ -81,7 +81,7 @@ class SpeedDrive:
         """Global drive force on the car body [N] at position ``p`` [m], velocity ``v`` [m/s],
         time ``t`` [s]."""
         tg = np.empty(3)
-        drive_tangent_core(*self.centre, p.reshape(1, 3), self.s_cb, tg)
+        drive_tangent_core(p.reshape(1, 3), self.s_cb, tg, *self.centre)
         sdot = float(v @ tg)
         f = (self.k * (self.s_cb0 + self.speed * t - self.s_cb[0])
              + self.c * (self.speed - sdot))
