@@ -312,7 +312,7 @@ class Coupler:
 
     # ------------------------------------------------------------------ (a) iterates
     def evaluate(self, vehicle, q, qt, t: float, write: bool = True, relax: float = 1.0,
-                 full: bool = True) -> None:
+                 full: bool = True, states=None) -> None:
         """Contact of all wheels at the vehicle state ``(q, qt)`` and (optionally) the loads
         written back.
 
@@ -324,8 +324,12 @@ class Coupler:
         write : bool, write the loads to the vehicle
         relax : float, ``< 1`` blends the new contact result with the previous one
         full : bool, scan the whole wheel profiles (False: refine the last points)
+        states : tuple or None, ``vehicle.wheelset_states(q, qt)`` if the caller read it
+            already (None: read here)
         """
-        ws_pos, ws_rot, ws_vel, ws_omega = vehicle.wheelset_states(q, qt)
+        if states is None:
+            states = vehicle.wheelset_states(q, qt)
+        ws_pos, ws_rot, ws_vel, ws_omega = states
         self.kin.update(ws_pos, ws_rot)
         rp, rf, rv, rw = self.rails.sections(self._side, self.kin.s_wheel)
         self.rail_state = RailState(rp, rf, rv, rw)
@@ -368,6 +372,7 @@ class Coupler:
         """Contact on the current Newton iterate ``newton_it`` (0-based) of the step to ``t``
         (or the step's last evaluation reused, :class:`IterateReuse`)."""
         ru = self.reuse
+        ws = None
         if (ru is not None and not self._fresh_step
                 and getattr(vehicle, "contact_linearized", False)):
             ws = vehicle.wheelset_states(q, qt)
@@ -378,7 +383,8 @@ class Coupler:
                 self._q_last = q
                 return
         relax = self.relaxation.factor(newton_it)
-        self.evaluate(vehicle, q, qt, t, relax=relax, full=(newton_it == 0 or self._fresh_step))
+        self.evaluate(vehicle, q, qt, t, relax=relax, full=(newton_it == 0 or self._fresh_step),
+                      states=ws)
         self._fresh_step = False
         self._q_last = q
 
