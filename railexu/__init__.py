@@ -15,6 +15,8 @@ Layers (each imports only those above it; ``tests/test_import_contract.py`` chec
 """
 from __future__ import annotations
 
+# first, before any kernel is defined: numba's cache then sees edits across kernel modules
+from . import _kernel_cache  # noqa: F401
 from ._validate import ParameterError
 from .case import Case, load_case
 from .contact import ContactModel, WheelsetGeometry, rail_60e1, read_profile, s1002
