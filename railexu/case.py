@@ -57,7 +57,7 @@ __all__ = [
     "Case", "CaseInfo", "AlignmentSpec", "TrackSpec", "VehicleSpec", "TrainSpec", "RunSpec",
     "IrregularitySpec", "DefectSpec", "build_irregularity", "build_defects",
     "load_case", "case_from_dict", "apply_overrides", "bundled_cases", "schema_text",
-    "vehicle_data_path", "CASES_DIR",
+    "vehicle_data_path", "CASES_DIR", "REUSE_DX", "REUSE_DX_MAX", "REUSE_DV", "REUSE_DV_MAX",
 ]
 
 #: The bundled case files, shipped inside the package (``cases/`` at the top of a checkout
@@ -180,6 +180,10 @@ CONTACT_SCANS = ("adaptive", "every_step")
 #: the rail state the vehicle sees during a step on a flexible track: the last track state
 #: (the paper's forward stepping) or its secant extrapolation to the end of the step
 RAIL_PREDICTORS = ("none", "secant")
+#: the iterate reuse (:class:`railexu.cosim.coupler.IterateReuse`): default and largest
+#: nominal-point motion [m] and velocity change [m/s]
+REUSE_DX, REUSE_DX_MAX = 1e-9, 1e-4
+REUSE_DV, REUSE_DV_MAX = 1e-5, 1e-2
 
 
 @dataclass(frozen=True)
@@ -203,13 +207,14 @@ class RunSpec:
                              "track: 'none' the last track state (the paper's forward stepping, "
                              "first order in dt) or 'secant' its extrapolation 2 u_n - u_(n-1) "
                              "to the end of the step", "-", choices=RAIL_PREDICTORS)
-    reuse_dx: float = _f(1e-9, "a later Newton iterate of a step reuses the step's last contact "
-                         "evaluation (the contact's linearisation in the Newton Jacobian) while "
-                         "every wheel's nominal contact point moved by at most this since then "
-                         "(0: evaluate every iterate), in [0, 1e-4]", "m")
-    reuse_dv: float = _f(1e-5, "the iterate reuse of run.reuse_dx also needs every wheel's "
+    reuse_dx: float = _f(REUSE_DX, "a later Newton iterate of a step reuses the step's last "
+                         "contact evaluation (the contact's linearisation in the Newton "
+                         "Jacobian) while every wheel's nominal contact point moved by at most "
+                         f"this since then (0: evaluate every iterate), in [0, {REUSE_DX_MAX:.0e}]",
+                         "m")
+    reuse_dv: float = _f(REUSE_DV, "the iterate reuse of run.reuse_dx also needs every wheel's "
                          "nominal contact point velocity to have changed by at most this "
-                         "(0: evaluate every iterate), in [0, 1e-2]", "m/s")
+                         f"(0: evaluate every iterate), in [0, {REUSE_DV_MAX:.0e}]", "m/s")
 
     def __post_init__(self):
         if not self.s_end > self.s_begin:
@@ -229,8 +234,8 @@ class RunSpec:
         check_positive("run.max_lift_time", self.max_lift_time, "s")
         check_choice("run.contact_scan", self.contact_scan, CONTACT_SCANS)
         check_choice("run.rail_predictor", self.rail_predictor, RAIL_PREDICTORS)
-        check_range("run.reuse_dx", self.reuse_dx, 0.0, 1e-4, "m")
-        check_range("run.reuse_dv", self.reuse_dv, 0.0, 1e-2, "m/s")
+        check_range("run.reuse_dx", self.reuse_dx, 0.0, REUSE_DX_MAX, "m")
+        check_range("run.reuse_dv", self.reuse_dv, 0.0, REUSE_DV_MAX, "m/s")
 
 
 IRREGULARITY_SOURCES = ("none", "spectrum", "file")

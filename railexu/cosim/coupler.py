@@ -44,6 +44,7 @@ import numba
 import numpy as np
 
 from .._validate import ParameterError, check_positive, check_range
+from ..case import REUSE_DV, REUSE_DV_MAX, REUSE_DX, REUSE_DX_MAX
 from .interfaces import RailLoads, RailState, StepRecord, WheelLayout
 from .kinematics import WheelKinematics
 from .monitor import InstabilityLimits, InstabilityMonitor
@@ -165,12 +166,12 @@ class IterateReuse:
     dv : float, largest change of a nominal contact point's velocity [m/s]
     """
 
-    dx: float = 1e-9
-    dv: float = 1e-5
+    dx: float = REUSE_DX
+    dv: float = REUSE_DV
 
     def __post_init__(self):
-        check_range("dx", self.dx, 0.0, 1e-4, "m", lo_open=True)
-        check_range("dv", self.dv, 0.0, 1e-2, "m/s", lo_open=True)
+        check_range("dx", self.dx, 0.0, REUSE_DX_MAX, "m", lo_open=True)
+        check_range("dv", self.dv, 0.0, REUSE_DV_MAX, "m/s", lo_open=True)
 
 
 class ClockError(RuntimeError):
