@@ -93,7 +93,8 @@ def _locator_class(base):
                 self._railexu_root = root
             return self
 
-    _KernelSetLocator.__name__ = _KernelSetLocator.__qualname__ = "KernelSet" + base.__name__.lstrip("_")
+    name = "KernelSet" + base.__name__.lstrip("_")
+    _KernelSetLocator.__name__ = _KernelSetLocator.__qualname__ = name
     return _KernelSetLocator
 
 
