@@ -58,6 +58,7 @@ __all__ = [
     "IrregularitySpec", "DefectSpec", "build_irregularity", "build_defects",
     "load_case", "case_from_dict", "apply_overrides", "bundled_cases", "schema_text",
     "vehicle_data_path", "CASES_DIR", "REUSE_DX", "REUSE_DX_MAX", "REUSE_DV", "REUSE_DV_MAX",
+    "TRANSITION_STARTS",
 ]
 
 #: The bundled case files, shipped inside the package (``cases/`` at the top of a checkout
@@ -180,6 +181,8 @@ CONTACT_SCANS = ("adaptive", "every_step")
 #: the rail state the vehicle sees during a step on a flexible track: the last track state
 #: (the paper's forward stepping) or its secant extrapolation to the end of the step
 RAIL_PREDICTORS = ("none", "secant")
+#: the initial state of a run that starts early in a transition (``run.transition_start``)
+TRANSITION_STARTS = ("linear", "lead_in")
 #: the iterate reuse (:class:`railexu.cosim.coupler.IterateReuse`): default and largest
 #: nominal-point motion [m] and velocity change [m/s]
 REUSE_DX, REUSE_DX_MAX = 1e-9, 1e-4
@@ -207,6 +210,12 @@ class RunSpec:
                              "track: 'none' the last track state (the paper's forward stepping, "
                              "first order in dt) or 'secant' its extrapolation 2 u_n - u_(n-1) "
                              "to the end of the step", "-", choices=RAIL_PREDICTORS)
+    transition_start: str = _f("linear", "initial state of a run whose start is early in a "
+                               "transition (the curvature under the wheelsets varying by more "
+                               "than 30 %): 'linear' the linear sprung-body estimate, wheelsets "
+                               "centred; 'lead_in' a pre-run over the last 40 m of the real "
+                               "alignment on rigid rails, whose end state the run starts from",
+                               "-", choices=TRANSITION_STARTS)
     reuse_dx: float = _f(REUSE_DX, "a later Newton iterate of a step reuses the step's last "
                          "contact evaluation (the contact's linearisation in the Newton "
                          "Jacobian) while every wheel's nominal contact point moved by at most "
@@ -234,6 +243,7 @@ class RunSpec:
         check_positive("run.max_lift_time", self.max_lift_time, "s")
         check_choice("run.contact_scan", self.contact_scan, CONTACT_SCANS)
         check_choice("run.rail_predictor", self.rail_predictor, RAIL_PREDICTORS)
+        check_choice("run.transition_start", self.transition_start, TRANSITION_STARTS)
         check_range("run.reuse_dx", self.reuse_dx, 0.0, REUSE_DX_MAX, "m")
         check_range("run.reuse_dv", self.reuse_dv, 0.0, REUSE_DV_MAX, "m/s")
 

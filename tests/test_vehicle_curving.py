@@ -65,3 +65,42 @@ def test_straight_level_start_needs_no_prerun():
     geo = TrackGeometry(Alignment.straight(-30.0, 120.0), RailLayout.iberian())
     p = VehicleParameters.default()
     assert quasi_static_curving_state(geo, p, default_wheel_contact(geo, p), 40.0, V) is None
+
+
+def test_lead_in_start_in_a_transition_arrives_as_a_run_from_the_straight():
+    """A start early in the paper's first transition (leading wheelset at 150 m; the curvature
+    under the coach from 1/3008 to 1/1143 1/m) against the reference of the same vehicle that
+    ran into the transition from the straight (started at 100 m, centred and static: the
+    equilibrium there), rigid rails, both at dt = 0.5 ms, compared at the same arc lengths of
+    the leading wheelset over 151-157 m.
+
+    ``quasi_static_start="lead_in"`` (case key ``run.transition_start = "lead_in"``): the
+    leading wheelset's lateral position within 0.1 mm (measured 0.023 mm), the leading outer
+    wheel's Y within 4 kN (measured 2.6 kN; median 0.38 kN), the wheelset's load within 1 kN on
+    90 % of the samples (measured 0.23 kN; median 0.05 kN, one contact event 7.9 kN). Each
+    wheel's Q is about 3 kN off the reference all along (median 3.0 kN, the two wheels in
+    opposite senses; its cause is not isolated): bounded here at 4 kN, so that a change shows.
+    The linear start (the default) is checked to be off by more than 1 mm (measured 5.7 mm;
+    Y 15.8 kN on 10 % of the samples), so that the comparison tells the two apart.
+    """
+    geo = TrackGeometry.case_study()
+    p = VehicleParameters.default()
+    ref = run_vehicle(geo, p, speed=V, s_start=100.0, s_end=158.0, dt=5e-4, progress=False)
+    lead = run_vehicle(geo, p, speed=V, s_start=150.0, s_end=158.0, dt=5e-4, progress=False,
+                       quasi_static_start="lead_in")
+    lin = run_vehicle(geo, p, speed=V, s_start=150.0, s_end=158.0, dt=5e-4, progress=False)
+
+    def diff(r, key, lo, hi, against=ref):
+        s = r["s_ws1"]
+        m = (s >= lo) & (s <= hi)
+        return np.abs(r[key][m] - np.interp(s[m], against["s_ws1"], against[key]))
+
+    def load(r):
+        return {"s_ws1": r["s_ws1"], "Q": r["Q_ws1_left"] + r["Q_ws1_right"]}
+
+    assert diff(lead, "y_ws1", 151.0, 157.0).max() < 1e-4
+    assert diff(lead, "Y_ws1_right", 151.0, 157.0).max() < 4e3
+    assert np.percentile(diff(load(lead), "Q", 151.0, 157.0, load(ref)), 90) < 1e3
+    for side in ("left", "right"):
+        assert np.median(diff(lead, f"Q_ws1_{side}", 151.0, 157.0)) < 4e3
+    assert diff(lin, "y_ws1", 151.0, 153.0).max() > 1e-3

@@ -34,9 +34,11 @@ of the centreline table steps tried (0.5, 1 and 2 m), in 13 s instead of 32 s of
 A start on straight, level track (zero curvature and cant under every body) needs no pre-run:
 the centred, static state is its equilibrium. A start early in a transition (the curvature under
 the wheelsets varying by more than 30 % of its largest value) keeps the linear sprung-body
-estimate: there the uniform curve's state, carried into the twisted transition, was measured to
-excite a car-body bounce (sum of the wheel loads up to 17 % off the weight for a second on the
-flexible track), worse than the linear start; see :func:`quasi_static_curving_state`.
+estimate by default: there the uniform curve's state, carried into the twisted transition, was
+measured to excite a car-body bounce (sum of the wheel loads up to 17 % off the weight for a
+second on the flexible track), worse than the linear start. The named option
+``transition="lead_in"`` (case key ``run.transition_start``) runs a lead-in on the real
+alignment instead and starts from its end state; see :func:`quasi_static_curving_state`.
 
 Cost (measured on this machine, 2 cores, the bundled coach at 110 km/h): a pre-run of 1.0 s at
 ``dt = 5e-4 s`` takes about 4 s of wall time, paid once per run. A Newton solve of the steady
@@ -53,7 +55,8 @@ import numpy as np
 
 import exudyn as exu
 
-from .._validate import check_positive
+from .._validate import check_choice, check_positive
+from ..case import TRANSITION_STARTS
 from ..geometry.rotations import matrix_to_rotvec
 from ..vehicle.model import VehicleModel
 from ..vehicle.parameters import VehicleParameters
@@ -79,7 +82,8 @@ class CurvingState:
         vehicle as one rigid body along a uniform curve, so the joints stay closed
     drop : ndarray (n_wheelsets,), static contact approach of the wheelsets on the pre-run's rigid rails [m]
     info : dict, ``kappa`` [1/m], ``cant`` [m], ``speed`` [m/s], ``duration`` [s],
-        ``wall_time`` [s], ``residual_lateral_velocity`` [m/s]
+        ``wall_time`` [s], ``residual_lateral_velocity`` [m/s], ``method`` (uniform curve or
+        lead-in), ``s_pre`` (the pre-run's start and end arc lengths of the leading wheelset [m])
     """
     offset: dict
     rotation: dict
@@ -150,10 +154,14 @@ def _uniform(al, s: np.ndarray, rel: float = 0.3) -> bool:
 #: (tests/test_vehicle_curving.py).
 PRE_RUN_NEWTON_TOL = 1e-3
 
+#: length of the lead-in pre-run on the real alignment for a start early in a transition [m]
+LEAD_IN = 40.0
+
 
 def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_lead: float,
                                speed: float, duration: float = 2.0, dt: float = 1e-3,
-                               damping_factor: float = 4.0) -> CurvingState | None:
+                               damping_factor: float = 4.0, transition: str = "linear",
+                               lead_in: float = LEAD_IN) -> CurvingState | None:
     """The quasi-static curving state of the coach at a start position, by a damped pre-run.
 
     Parameters
@@ -163,30 +171,42 @@ def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_l
     contact : WheelContact, the run's contact evaluation (its state is reset afterwards)
     s_lead : float, arc length of the leading wheelset at the start [m]
     speed : float, forward speed [m/s]
-    duration : float, length of the pre-run [s]
+    duration : float, length of the pre-run on a uniform curve [s]
     dt : float, time step of the pre-run [s]
     damping_factor : float, factor on the secondary lateral and vertical dampers during the
         pre-run [-] (the equilibrium does not depend on the dampers: on a uniform curve no
         suspension element moves in the steady state; the factor only damps the slow car-body
         sway mode, about 0.45 Hz, which otherwise decays over several seconds)
+    transition : {"linear", "lead_in"}, early in a transition (see Returns): no pre-run (the
+        caller keeps the linear sprung-body estimate) or the lead-in on the real alignment
+    lead_in : float, length of the lead-in [m]
 
     Returns
     -------
     CurvingState, or None where every body stands on straight, level track (the centred static
-    state is the equilibrium there) or where the curvature under the wheelsets varies by more
-    than 30 % of its largest value (early in a transition; the caller keeps the linear
-    sprung-body estimate there). Measured on the paper's alignment: at s = 150 m (curvature
-    1/1143 to 1/3008 1/m along the coach) the carried-over state excited a car-body bounce,
-    the sum of the wheel loads up to 17 % off the weight, worse than the linear start; at
-    s = 200 m (1/500 to 1/632 1/m, the rear bogie in the transition) it starts smoothly where
-    the linear start unloads the leading wheel from 80 to 20 kN.
+    state is the equilibrium there) or, with ``transition="linear"``, early in a transition.
+    Where the curvature under the wheelsets varies by at most 30 % of its largest value (a
+    curve, or the end of a transition next to it) the pre-run runs ``duration`` on a uniform
+    curve with the curvature and cant at the car-body centre. Early in a transition (more than
+    30 %) that state was measured to excite a car-body bounce (paper's alignment, s = 150 m,
+    curvature 1/1143 to 1/3008 1/m along the coach: the sum of the wheel loads up to 17 % off
+    the weight), and the linear estimate leaves the wheelsets centred, 6.8 mm off the lateral
+    position of a run that entered the transition from the straight (rigid rails, the leading
+    outer wheel's Y up to 232 kN off 3-6 m after the start). With ``transition="lead_in"`` the
+    pre-run runs the last ``lead_in`` metres before the start on the real alignment and rigid
+    rails (or from where the coach fits on the alignment), from the linear estimate, with the
+    run's dampers, and the run starts from the state the coach arrives with: measured there,
+    the leading wheelset within 0.02 mm and its outer wheel's Y within 2.5 kN of the run from
+    the straight (``tests/test_vehicle_curving.py``). A shift of about 3 kN of load between the
+    leading wheelset's two wheels against that run remains for as long as the run lasts (the
+    lead-in's length, 40 or 100 m, its time step and its Newton tolerance do not change it; its
+    cause is not isolated).
 
     Notes
     -----
-    The curvature and the cant are those of the centreline at the car-body centre (the mean of
-    the bogie centres); the pre-run starts from the linear sprung-body estimate of
-    :func:`~railexu.vehicle.run.curving_offsets`. See the module docstring for the method and its
-    cost.
+    The pre-run on a uniform curve starts from the linear sprung-body estimate of
+    :func:`~railexu.vehicle.run.curving_offsets`. See the module docstring for the method and
+    its cost.
     """
     from ..geometry import Alignment, TrackGeometry
     from ..vehicle.rigid import RigidRails
@@ -195,30 +215,48 @@ def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_l
     check_positive("duration", duration, "s")
     check_positive("damping_factor", damping_factor, "-")
     check_positive("speed", speed, "m/s")
+    check_positive("lead_in", lead_in, "m")
+    check_choice("transition", transition, TRANSITION_STARTS)
     al = geometry.alignment
     x = np.array(params.axle_offsets())
     s_all = np.concatenate([s_lead + x, [s_lead + x.mean()]])
-    if _straight_level(al, s_all) or not _uniform(al, s_lead + x):
+    if _straight_level(al, s_all):
         return None
     t0 = _time.perf_counter()
     sc = np.atleast_1d(s_lead + x.mean())
     kap = float(al.curvature_at(sc)[0])
     h = float(al.cant_at(sc)[0])
     length = float(x.max() - x.min())
-    s0 = length + 5.0
-    L = s0 + speed * duration + 10.0
-    uni = Alignment(stations=[0.0, L], curvature=[kap, kap], cant=[h, h], grade=[0.0, 0.0],
-                    cant_base=al.cant_base)
-    geo_u = TrackGeometry(uni, geometry.layout)
+    pre = params
+    uniform = _uniform(al, s_lead + x)
+    if not uniform and transition == "linear":
+        return None
+    if uniform:
+        s0 = length + 5.0
+        s1 = s0 + speed * duration
+        L = s1 + 10.0
+        al_p = Alignment(stations=[0.0, L], curvature=[kap, kap], cant=[h, h],
+                         grade=[0.0, 0.0], cant_base=al.cant_base)
+        geo_p = TrackGeometry(al_p, geometry.layout)
+        pre = params.with_overrides({"secondary.cy": damping_factor * params.secondary.cy,
+                                     "secondary.cz": damping_factor * params.secondary.cz})
+        method = "damped pre-run on a uniform curve"
+    else:
+        # the rear wheelset (at x.min() behind the leading one) and 5 m more on the alignment
+        s1 = float(s_lead)
+        s0 = max(s1 - float(lead_in), al.s_min - float(x.min()) + 5.0)
+        if s1 - s0 < 1.0:
+            return None     # no room for a lead-in on the alignment: the linear estimate
+        al_p, geo_p = al, geometry
+        method = "lead-in on the real alignment"
+        duration = (s1 - s0) / speed
     grab = {}
 
     def keep(rec):
         grab["m"] = rec.vehicle.model
     contact.reset_state()
-    pre = params.with_overrides({"secondary.cy": damping_factor * params.secondary.cy,
-                                 "secondary.cz": damping_factor * params.secondary.cz})
-    run_vehicle(geo_u, pre, speed=speed, s_start=s0, s_end=s0 + speed * duration, dt=dt,
-                rail_provider=RigidRails(geo_u), progress=False, contact=contact,
+    run_vehicle(geo_p, pre, speed=speed, s_start=s0, s_end=s1, dt=dt,
+                rail_provider=RigidRails(geo_p), progress=False, contact=contact,
                 quasi_static_start="linear", recorders=(keep,), newton_tol=PRE_RUN_NEWTON_TOL)
     model = grab["m"]
     mbs = model.mbs
@@ -231,9 +269,9 @@ def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_l
             R = np.asarray(mbs.GetNodeOutput(n, OV.RotationMatrix), float).reshape(3, 3)
             v = np.asarray(mbs.GetNodeOutput(n, OV.Velocity), float)
             w = np.asarray(mbs.GetNodeOutput(n, OV.AngularVelocityLocal), float)
-            s = uni.project(p)
+            s = al_p.project(p)
             sb[grp].append(float(s[0]))
-            P, A = uni.position(s)[0], uni.frame(s)[0]
+            P, A = al_p.position(s)[0], al_p.frame(s)[0]
             off[grp].append(A.T @ (p - P))
             rot[grp].append(A.T @ R)
             vel[grp].append(A.T @ v)
@@ -244,12 +282,22 @@ def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_l
     # axisymmetric)
     rot["wheelset"] = rot["axlebox"][0::2].copy()
     ds = {grp: np.array(sb[grp]) - np.asarray(model.s_bodies[grp], float) for grp in _GROUPS}
+    # the common advance (uniform curve: the pre-run's travel; lead-in: s1 - s0 plus the last
+    # step's overshoot) leaves the bodies' arc lengths relative to each other
     adv = float(np.mean(ds["wheelset"]))
     ds = {grp: d - adv for grp, d in ds.items()}
     res_v = float(np.max(np.abs(vel["wheelset"][:, 1])))
     info = {"kappa": kap, "cant": h, "speed": float(speed), "duration": float(duration),
-            "dt": float(dt), "damping_factor": float(damping_factor),
+            "dt": float(dt), "damping_factor": float(damping_factor if pre is not params else 1.0),
             "wall_time": _time.perf_counter() - t0, "residual_lateral_velocity": res_v,
-            "method": "damped pre-run on a uniform curve"}
-    return CurvingState(offset=off, rotation=rot, velocity=vel, omega=om, ds=ds,
-                        drop=np.asarray(model.static_drop, float).copy(), info=info)
+            "method": method, "s_pre": (float(s0), float(s1))}
+    drop = np.asarray(model.static_drop, float).copy()
+    if method.startswith("lead-in"):
+        # the pre-run's vertical state is that of the rigid rails at s1 = s_lead, not at its
+        # own start: the bodies are lowered by the real rails' static approach less this
+        from .runner import static_drop
+        drop = np.asarray(static_drop(geometry, params, contact, RigidRails(geometry), s_lead,
+                                      float(contact.r0)), float)
+        contact.reset_state()
+    return CurvingState(offset=off, rotation=rot, velocity=vel, omega=om, ds=ds, drop=drop,
+                        info=info)

@@ -258,6 +258,8 @@ def run_case(case: Case | str | Path, out_dir: str | Path | None = None, progres
         res = run_vehicle(geometry, vparams, speed=case.vehicle.speed, s_start=case.run.s_begin,
                           s_end=case.run.s_end, dt=dt, rail_provider=rails, progress=progress,
                           contact=contact, recorders=hooks, train=train,
+                          quasi_static_start=(True if case.run.transition_start == "linear"
+                                              else "lead_in"),
                           contact_reuse=(IterateReuse(case.run.reuse_dx, case.run.reuse_dv)
                                          if case.run.reuse_dx > 0 and case.run.reuse_dv > 0
                                          else None),

@@ -189,13 +189,15 @@ def make_vehicle(geometry, params: VehicleParameters, speed: float, s_start: flo
     drive_frequency : float, natural frequency of the drive [Hz]
     static : bool, start from the static contact approach (:func:`static_drop`)
     lateral_offset : array (n_wheelsets,) or None, initial lateral wheelset shifts [m]
-    quasi_static_start : bool or "linear", True: start every body of a single coach at the
-        quasi-static curving equilibrium of the start position
+    quasi_static_start : bool, "lead_in" or "linear", True: start every body of a single coach
+        at the quasi-static curving equilibrium of the start position
         (:func:`railexu.cosim.curving.quasi_static_curving_state`, a short damped pre-run on a
-        uniform curve; nothing to do on straight level track; not with ``lateral_offset``, a
-        disturbance of the centred state; a train starts from the linear estimate);
-        "linear": only the linear sprung-body estimate
-        :func:`~railexu.vehicle.run.curving_offsets`; False: the nominal (centred) poses
+        uniform curve; nothing to do on straight level track; early in a transition the linear
+        estimate; not with ``lateral_offset``, a disturbance of the centred state; a train
+        starts from the linear estimate); "lead_in": the same, and early in a transition the
+        end state of a lead-in pre-run on the real alignment; "linear": only the linear
+        sprung-body estimate :func:`~railexu.vehicle.run.curving_offsets`; False: the nominal
+        (centred) poses
     dt : float or None, time step [s] (the coupler's clock)
     train : TrainParameters or None (one coach)
     recorders : sequence of ``recorder(StepRecord)`` (after the channel recorder)
@@ -236,9 +238,12 @@ def make_vehicle(geometry, params: VehicleParameters, speed: float, s_start: flo
                           wheelset_drop=drop, rolling_radius=rho, lateral_offset=lateral_offset,
                           sprung_offsets=sprung if sprung is None or len(sprung) > 1 else sprung[0],
                           train=train)
-    if quasi_static_start is True and lateral_offset is None and train is None and speed > 0:
+    if (quasi_static_start in (True, "lead_in") and lateral_offset is None and train is None
+            and speed > 0):
         from .curving import quasi_static_curving_state
-        qs = quasi_static_curving_state(geometry, params, contact, s_start, speed)
+        qs = quasi_static_curving_state(
+            geometry, params, contact, s_start, speed,
+            transition="lead_in" if quasi_static_start == "lead_in" else "linear")
         if qs is not None:
             qs.apply(model, drop)
     jac = ContactJacobian(model, geometry.alignment) if contact_jacobian else None
@@ -296,7 +301,7 @@ def run_vehicle(geometry, params: VehicleParameters | None = None, speed: float 
     external_loads : callable or None, ``f(t) -> (n_wheelsets, 3)`` extra global forces on the
         wheelsets [N] (tests: derailment by a lateral push); added to the contact forces
     lateral_offset : array (n_wheelsets,) or None, initial lateral shift of the wheelsets [m]
-    quasi_static_start : bool or "linear", the initial state in a curve (see
+    quasi_static_start : bool, "lead_in" or "linear", the initial state in a curve (see
         :func:`make_vehicle`)
     recorders : sequence of callables ``recorder(StepRecord)``, called after every accepted
         step (e.g. intermediate result flushes, visualisation frames)
