@@ -406,6 +406,11 @@ class Case:
     def __post_init__(self):
         _check_models(self)
         build_defects(self.defects)      # validates every [[defect]] (full key in the message)
+        if self.run.transition_start == "lead_in" and self.train.coaches > 1:
+            raise ParameterError(
+                "run.transition_start = 'lead_in' is invalid with train.coaches = "
+                f"{self.train.coaches}: the lead-in is for one coach (a train starts from the "
+                "linear estimate); use 'linear'")
 
     @property
     def name(self) -> str:
