@@ -227,7 +227,6 @@ def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_l
     kap = float(al.curvature_at(sc)[0])
     h = float(al.cant_at(sc)[0])
     length = float(x.max() - x.min())
-    pre = params
     uniform = _uniform(al, s_lead + x)
     if not uniform and transition == "linear":
         return None
@@ -238,8 +237,7 @@ def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_l
         al_p = Alignment(stations=[0.0, L], curvature=[kap, kap], cant=[h, h],
                          grade=[0.0, 0.0], cant_base=al.cant_base)
         geo_p = TrackGeometry(al_p, geometry.layout)
-        pre = params.with_overrides({"secondary.cy": damping_factor * params.secondary.cy,
-                                     "secondary.cz": damping_factor * params.secondary.cz})
+        damping = damping_factor
         method = "damped pre-run on a uniform curve"
     else:
         # the rear wheelset (at x.min() behind the leading one) and 5 m more on the alignment
@@ -248,8 +246,12 @@ def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_l
         if s1 - s0 < 1.0:
             return None     # no room for a lead-in on the alignment: the linear estimate
         al_p, geo_p = al, geometry
+        damping = 1.0
         method = "lead-in on the real alignment"
         duration = (s1 - s0) / speed
+    pre = params if damping == 1.0 else params.with_overrides(
+        {"secondary.cy": damping * params.secondary.cy,
+         "secondary.cz": damping * params.secondary.cz})
     grab = {}
 
     def keep(rec):
@@ -288,11 +290,12 @@ def quasi_static_curving_state(geometry, params: VehicleParameters, contact, s_l
     ds = {grp: d - adv for grp, d in ds.items()}
     res_v = float(np.max(np.abs(vel["wheelset"][:, 1])))
     info = {"kappa": kap, "cant": h, "speed": float(speed), "duration": float(duration),
-            "dt": float(dt), "damping_factor": float(damping_factor if pre is not params else 1.0),
+            "dt": float(dt), "damping_factor": float(damping),
             "wall_time": _time.perf_counter() - t0, "residual_lateral_velocity": res_v,
             "method": method, "s_pre": (float(s0), float(s1))}
-    drop = np.asarray(model.static_drop, float).copy()
-    if method.startswith("lead-in"):
+    if uniform:
+        drop = np.asarray(model.static_drop, float).copy()
+    else:
         # the pre-run's vertical state is that of the rigid rails at s1 = s_lead, not at its
         # own start: the bodies are lowered by the real rails' static approach less this
         from .runner import static_drop
