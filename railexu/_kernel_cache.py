@@ -11,11 +11,14 @@ different file", numba documentation, *Notes on Caching*).
 Importing this module (``railexu/__init__.py`` does it first) calls :func:`install`, which
 puts cache locators in front of numba's own for the files below the
 registered package roots (railexu's, by default). They keep numba's cache folders and file
-names, and extend the source stamp of every kernel by one digest of the sources of all
-kernel modules below the root (the ``.py`` files that use ``njit``): an edit of any of them
-makes numba compile every railexu kernel again on the next run (the cost of a first run),
-instead of loading stale code. Functions of other packages keep numba's own locators. An
-installed copy of railexu, whose sources do not change, loads its cache as before.
+names, and replace the source stamp of every kernel (numba's: the defining file's
+modification time and size) by digests of contents: the defining file's, and one of the
+sources of all kernel modules below the root (the ``.py`` files that use ``njit``, by path
+relative to the root). An edit of any of them makes numba compile every railexu kernel again
+on the next run (the cost of a first run), instead of loading stale code; a copy of the
+package with its cache in another place, with other modification times (an installed wheel
+that carries the kernels compiled at its build), loads the cache. Functions of other
+packages keep numba's own locators.
 """
 from __future__ import annotations
 
@@ -52,6 +55,17 @@ def _digest(root: str, files: tuple[str, ...], stats: tuple[tuple[int, int], ...
     return h.hexdigest()
 
 
+def _file_digest(path: str) -> str:
+    st = os.stat(path)
+    return _content_digest(path, st.st_mtime_ns, st.st_size)
+
+
+@functools.lru_cache(maxsize=None)
+def _content_digest(path: str, mtime_ns: int, size: int) -> str:
+    with open(path, "rb") as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
 def kernel_sources_digest(root: str) -> str:
     """SHA-256 digest of the kernel modules below ``root``: the paths relative to ``root`` and
     the contents of the ``.py`` files that use ``njit``.
@@ -79,9 +93,12 @@ def _root_of(py_file: str) -> str | None:
 
 def _locator_class(base):
     class _KernelSetLocator(base):
-        # the source stamp: numba's (the defining file) and the digest of the kernel set
+        # the source stamp: the digests of the defining file and of the kernel set, by
+        # content and relative path only (no modification times), so that a copy of the
+        # package with its cache, such as an installed wheel, loads the cache
         def get_source_stamp(self):
-            return (super().get_source_stamp(), kernel_sources_digest(self._railexu_root))
+            return ("railexu-kernel-set", _file_digest(self._py_file),
+                    kernel_sources_digest(self._railexu_root))
 
         @classmethod
         def from_function(cls, py_func, py_file):

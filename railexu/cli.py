@@ -1,4 +1,4 @@
-"""Command-line interface: ``railexu run | sweep | report | cases | demo | view | animate | export-vtk | conicity``."""
+"""Command-line interface: ``railexu run | compile | sweep | report | cases | demo | view | animate | export-vtk | conicity``."""
 from __future__ import annotations
 
 import argparse
@@ -36,6 +36,15 @@ def _cmd_run(a) -> int:
         res = run_case(case, out, progress=not a.quiet)
     print(f"{case.name}: {res.summary.get('status')} after {res.summary.get('steps')} steps; results in {out}")
     return 0 if res.summary.get("status") == "completed" else 3
+
+
+def _cmd_compile(a) -> int:
+    from .cosim import compile_kernels
+
+    notice = compile_kernels()   # says how many kernels it compiled, and in what time
+    if not notice.n_compiled:
+        print("railexu compile: every kernel loaded from the cache")
+    return 0
 
 
 def _cmd_sweep(a) -> int:
@@ -258,6 +267,9 @@ def main(argv: list[str] | None = None) -> int:
                    f"(rail models: {RAIL_MODEL_HELP.replace('%', '%%')})")
     r.add_argument("--quiet", action="store_true", help="no progress bar")
     r.set_defaults(func=_cmd_run)
+    cp = sub.add_parser("compile", help="compile the numba kernels now (or load them from the cache), so "
+                        "that the first run does not wait")
+    cp.set_defaults(func=_cmd_compile)
     sw = sub.add_parser("sweep", help="run a parameter study (grid, case list or seeded random sample)")
     sw.add_argument("study", help="study file (TOML)")
     sw.add_argument("--out", required=True, help="study directory (one run directory per case, study.csv)")

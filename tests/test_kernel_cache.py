@@ -75,3 +75,24 @@ def test_digest_follows_kernel_modules_only(tmp_path):
     assert _kernel_cache.kernel_sources_digest(str(pk)) == d0
     (pk / "b.py").write_text((pk / "b.py").read_text() + "\n# edited\n")
     assert _kernel_cache.kernel_sources_digest(str(pk)) != d0
+
+
+def test_a_copy_of_the_package_with_its_cache_loads_it(tmp_path):
+    # what an installed wheel with its compiled kernels is: the same files, elsewhere, with
+    # other modification times
+    import shutil
+    import time
+
+    env = dict(os.environ)
+    env.pop("NUMBA_CACHE_DIR", None)
+    pk = _package(tmp_path / "built")
+    assert _run(tmp_path, pk, True, env) == (11, 0, 1)      # compiled next to the sources
+    assert list((pk / "__pycache__").glob("a.f-*.nbi"))
+    time.sleep(0.05)
+    copy = tmp_path / "installed" / "src" / "pk"
+    shutil.copytree(pk, copy)                                # new mtimes (copytree: copy2 keeps
+    for p in copy.rglob("*.py"):                             # them; set them anew)
+        os.utime(p, None)
+    assert _run(tmp_path, copy, True, env) == (11, 1, 0)    # loaded, not compiled
+    (copy / "b.py").write_text((copy / "b.py").read_text().replace("return 1", "return 3"))
+    assert _run(tmp_path, copy, True, env) == (13, 0, 1)    # an edit still recompiles

@@ -73,3 +73,22 @@ def test_installed_cases_version_and_smoke_run(installed, tmp_path):
     s = json.loads((tmp_path / "smoke" / "summary.json").read_text())
     assert s["status"] == "completed"
     assert Path(s["case_file"]).resolve().is_relative_to(site.resolve())
+
+
+def test_wheel_carries_the_compiled_kernels(installed, tmp_path, monkeypatch):
+    """The wheel carries numba's cache of the kernels (compiled at the build on this machine):
+    from the installed wheel, a run and ``railexu compile`` (the short runs that call every
+    kernel of a run) compile nothing. Reference: numba's compilation events (the notice of
+    ``railexu.cosim.recording.CompileNotice``, tested against numba itself)."""
+    site, whl = installed
+    names = zipfile.ZipFile(whl).namelist()
+    for kernel in ("contact/__pycache__/forces.evaluate_wheels_core-",
+                   "fem/__pycache__/solvers._ldl_step_core-"):
+        assert any(n.startswith("railexu/" + kernel) and n.endswith(".nbi") for n in names), kernel
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)    # numba's cache in the package
+    r = _railexu(site, tmp_path, "run", "smoke", "--set", "run.s_end=0.5", "--out", "smoke")
+    assert r.returncode == 0, r.stderr
+    assert "compiling the numba kernels" not in r.stderr, r.stderr[-2000:]
+    r = _railexu(site, tmp_path, "compile")
+    assert r.returncode == 0, r.stderr
+    assert "every kernel loaded from the cache" in r.stdout, r.stderr[-2000:]

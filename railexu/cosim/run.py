@@ -42,7 +42,8 @@ from .runner import run_vehicle, static_drop, train_layout
 from . import frames as _frames
 
 __all__ = ["build_geometry", "build_track", "build_vehicle_parameters", "build_train",
-           "build_contact", "run_case", "apply_irregularities", "SimulationError"]
+           "build_contact", "run_case", "apply_irregularities", "compile_kernels",
+           "SimulationError", "KERNEL_RUNS"]
 
 
 def build_geometry(case: Case):
@@ -291,6 +292,42 @@ def run_case(case: Case | str | Path, out_dir: str | Path | None = None, progres
         if recorder is not None and recorder.n_frames:
             recorder.save(out, geometry, contact)
     return results
+
+
+#: the short runs :func:`compile_kernels` makes: (bundled case, overrides); together they call
+#: every kernel of a run (the flexible and rigid tracks, the contact, the recording, the
+#: quasi-static curving start of a run that starts on a curve)
+KERNEL_RUNS = (
+    ("smoke", {"run.s_end": "1.0"}),
+    ("paper_C1", {"run.s_begin": "240.0", "run.s_end": "240.5"}),
+)
+
+
+def compile_kernels(stream=None):
+    """Compile numba's kernels of a run, or load them from its cache, by making the short runs
+    of :data:`KERNEL_RUNS` (nothing written).
+
+    The first run in a fresh environment then does not wait for the compilation: ``railexu
+    compile``, and the wheel build (the kernels compiled into the wheel, see the README).
+
+    Parameters
+    ----------
+    stream : file-like or None, where the compilation notice goes (None: ``sys.stderr``)
+
+    Returns
+    -------
+    railexu.cosim.recording.CompileNotice, with ``n_compiled`` (kernels compiled, 0 where all
+    came from the cache) and ``seconds`` (compilation time [s])
+    """
+    from .recording import CompileNotice
+
+    with CompileNotice(stream) as notice:
+        for name, overrides in KERNEL_RUNS:
+            res = run_case(load_case(name, overrides=overrides), None, progress=False)
+            if res.summary.get("status") != "completed":
+                raise RuntimeError(f"compile_kernels: the run {name} {overrides} did not "
+                                   f"complete: {res.summary.get('status')}")
+    return notice
 
 
 def _select(channels, every: int = 1) -> dict:
