@@ -77,8 +77,9 @@ def test_installed_cases_version_and_smoke_run(installed, tmp_path):
 
 def test_wheel_carries_the_compiled_kernels(installed, tmp_path, monkeypatch):
     """The wheel carries numba's cache of the kernels (compiled at the build on this machine):
-    from the installed wheel, a run and ``railexu compile`` (the short runs that call every
-    kernel of a run) compile nothing. Reference: numba's compilation events (the notice of
+    from the installed wheel, runs on the flexible and the rigid track, with straight rail
+    elements and with a train, and ``railexu compile`` (the short runs that call every kernel
+    of a run) compile nothing. Reference: numba's compilation events (the notice of
     ``railexu.cosim.recording.CompileNotice``, tested against numba itself)."""
     site, whl = installed
     names = zipfile.ZipFile(whl).namelist()
@@ -86,9 +87,14 @@ def test_wheel_carries_the_compiled_kernels(installed, tmp_path, monkeypatch):
                    "fem/__pycache__/solvers._ldl_step_core-"):
         assert any(n.startswith("railexu/" + kernel) and n.endswith(".nbi") for n in names), kernel
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)    # numba's cache in the package
-    r = _railexu(site, tmp_path, "run", "smoke", "--set", "run.s_end=0.5", "--out", "smoke")
-    assert r.returncode == 0, r.stderr
-    assert "compiling the numba kernels" not in r.stderr, r.stderr[-2000:]
+    for case, *sets in (("smoke", "run.s_end=0.5"),
+                        ("smoke", "run.s_end=0.5", "track.flexible=false"),   # rigid rails
+                        ("paper_S2", "run.s_begin=-10", "run.s_end=-9.5"),
+                        ("train2_straight", "run.s_end=0.5")):
+        args = [a for kv in sets for a in ("--set", kv)]
+        r = _railexu(site, tmp_path, "run", case, *args, "--out", "run")
+        assert r.returncode == 0, r.stderr
+        assert "compiling the numba kernels" not in r.stderr, (case, sets, r.stderr[-2000:])
     r = _railexu(site, tmp_path, "compile")
     assert r.returncode == 0, r.stderr
     assert "every kernel loaded from the cache" in r.stdout, r.stderr[-2000:]
