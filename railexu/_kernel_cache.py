@@ -43,27 +43,32 @@ def _files_below(root: str) -> tuple[str, ...]:
 
 
 @functools.lru_cache(maxsize=None)
-def _digest(root: str, files: tuple[str, ...], stats: tuple[tuple[int, int], ...]) -> str:
-    # keyed by the files' mtimes and sizes: a file edited while the process runs is read again
+def _file_sha256(path: str, mtime_ns: int, size: int) -> tuple[bytes, bool]:
+    # (SHA-256 of the contents, uses njit), keyed by the file's mtime and size: a file edited
+    # while the process runs is read again; each file is read once for both digests below
+    with open(path, "rb") as f:
+        text = f.read()
+    return hashlib.sha256(text).digest(), b"njit" in text
+
+
+def _stat_key(path: str) -> tuple[str, int, int]:
+    st = os.stat(path)
+    return path, st.st_mtime_ns, st.st_size
+
+
+@functools.lru_cache(maxsize=None)
+def _digest(root: str, keys: tuple[tuple[str, int, int], ...]) -> str:
     h = hashlib.sha256()
-    for path in files:
-        with open(path, "rb") as f:
-            text = f.read()
-        if b"njit" in text:
-            h.update(os.path.relpath(path, root).encode())
-            h.update(hashlib.sha256(text).digest())
+    for key in keys:
+        sha, kernels = _file_sha256(*key)
+        if kernels:
+            h.update(os.path.relpath(key[0], root).encode())
+            h.update(sha)
     return h.hexdigest()
 
 
 def _file_digest(path: str) -> str:
-    st = os.stat(path)
-    return _content_digest(path, st.st_mtime_ns, st.st_size)
-
-
-@functools.lru_cache(maxsize=None)
-def _content_digest(path: str, mtime_ns: int, size: int) -> str:
-    with open(path, "rb") as f:
-        return hashlib.sha256(f.read()).hexdigest()
+    return _file_sha256(*_stat_key(path))[0].hex()
 
 
 def kernel_sources_digest(root: str) -> str:
@@ -75,12 +80,7 @@ def kernel_sources_digest(root: str) -> str:
     root : str, folder of a package
     """
     root = os.path.abspath(root)
-    files = _files_below(root)
-    stats = []
-    for p in files:
-        st = os.stat(p)
-        stats.append((st.st_mtime_ns, st.st_size))
-    return _digest(root, files, tuple(stats))
+    return _digest(root, tuple(_stat_key(p) for p in _files_below(root)))
 
 
 def _root_of(py_file: str) -> str | None:
