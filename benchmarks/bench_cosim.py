@@ -4,6 +4,7 @@ Usage (from the repository root)::
 
     python benchmarks/bench_cosim.py [--old REF] [--case CASE] [--quick] [--json OUT.json]
                                      [--track-end S] [--only new|old] [--out DIR]
+                                     [--old-tree DIR]
                                      [--set KEY=VALUE ...]
 
 For the checkout in the working directory ("new") and for the commit ``REF`` ("old", default
@@ -31,6 +32,10 @@ Both architectures are timed: the co-simulation core (``railexu.cosim.coupler.Co
 ``railexu.vehicle.adapter.ExudynVehicleAdapter``) and the old one
 (``railexu.vehicle.coupling.ContactCoupling``). The timers are reset when the vehicle's user
 functions are installed, so the static set-up and the curving pre-run are not counted.
+
+``--old-tree DIR`` keeps the old tree in ``DIR`` (exported there when ``DIR`` does not exist)
+instead of a temporary folder, so that its kernels are compiled once, not in every run (the
+tree is not checked against ``--old``: use a new ``DIR`` for another commit).
 
 ``--quick`` runs a short stretch in the curve (leading wheelset 200 -> 206 m) instead of
 the whole case; ``--track-end`` overrides ``track.s_end`` to measure the dependence on the
@@ -211,6 +216,9 @@ def main(argv=None) -> int:
                     help="override a case key (JSON value), e.g. run.dt=1e-4")
     ap.add_argument("--only", choices=("new", "old"), default=None)
     ap.add_argument("--out", default=None, help="write the run directories OUT/new and OUT/old")
+    ap.add_argument("--old-tree", default=None, metavar="DIR",
+                    help="keep the old tree in DIR (exported there if DIR does not exist), so "
+                         "that its numba cache survives between runs")
     ap.add_argument("--json", default=None,
                     help="write the figures as JSON (default OUT/bench.json with --out, else none)")
     a = ap.parse_args(argv)
@@ -228,9 +236,17 @@ def main(argv=None) -> int:
     if a.only in (None, "new"):
         results["new"] = _run_tree(ROOT, case, ov, None if out is None else str(out / "new"))
     if a.only in (None, "old"):
-        with tempfile.TemporaryDirectory() as tmp:
-            _export(a.old, Path(tmp))
-            r = _run_tree(Path(tmp), case, ov, None if out is None else str(out / "old"))
+        out_old = None if out is None else str(out / "old")
+        if a.old_tree is not None:
+            tree = Path(a.old_tree).resolve()
+            if not tree.exists():
+                tree.mkdir(parents=True)
+                _export(a.old, tree)
+            r = _run_tree(tree, case, ov, out_old)
+        else:
+            with tempfile.TemporaryDirectory() as tmp:
+                _export(a.old, Path(tmp))
+                r = _run_tree(Path(tmp), case, ov, out_old)
         r["ref"] = a.old
         results["old"] = r
     print(f"case {a.case} overrides {ov}")

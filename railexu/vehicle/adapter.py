@@ -36,7 +36,7 @@ import exudyn as exu
 from .model import VehicleModel, finalize_indices
 
 __all__ = ["ExudynVehicleAdapter", "RotationVectorReset", "wheelset_states_core",
-           "rotvec_matrix_core", "rotvec_wrap_core", "joint_error_core"]
+           "rotvec_matrix_core", "rotvec_wrap_core", "joint_error_core", "generalized_loads_core"]
 
 
 @numba.njit(cache=True)
@@ -91,6 +91,35 @@ def wheelset_states_core(q, qt, idx, ref, pos, rot, vel, omega):
         for k in range(3):
             omega[i, k] = (rot[i, k, 0] * qt[j + 3] + rot[i, k, 1] * qt[j + 4]
                            + rot[i, k, 2] * qt[j + 5])
+
+
+@numba.njit(cache=True)
+def generalized_loads_core(base, F, corr, drive, out, torque):
+    """The applied loads of one iterate (numba): the load object's generalized forces ``out``,
+    ``base`` (gravity) plus the wheelset forces on its first ``m`` nodes and the drive on node
+    ``m`` (a global force at a ``NodeRigidBodyRotVecLG``'s centre is the generalized force on
+    its displacement coordinates), and the wheelset torques.
+
+    Parameters
+    ----------
+    base : ndarray (6 k,), the generalized forces of gravity on the load object's ``k >= m + 1``
+        nodes [N]
+    F : ndarray (m, >= 6), global force [N] and torque [N m] on each wheelset centre
+    corr : ndarray (m, 6), added to ``F[:, 0:6]`` (the contact Jacobian's cancellation; zeros
+        without)
+    drive : ndarray (3,), global force on the leading car body's centre [N]
+    out : ndarray (6 k,), output: the load object's ``forceVector`` [N]
+    torque : ndarray (m, 3), output: global torque on each wheelset [N m]
+    """
+    for j in range(out.shape[0]):
+        out[j] = base[j]
+    m = F.shape[0]
+    for i in range(m):
+        for a in range(3):
+            out[6 * i + a] += F[i, a] + corr[i, a]
+            torque[i, a] = F[i, 3 + a] + corr[i, 3 + a]
+    for a in range(3):
+        out[6 * m + a] += drive[a]
 
 
 @numba.njit(cache=True)
@@ -226,7 +255,12 @@ class ExudynVehicleAdapter:
         self.rotvec_reset = RotationVectorReset(self.idx, self.ref)
         mbs = m.mbs
         self._sd = mbs.systemData
-        self._set = mbs.SetLoadParameter
+        self._set = mbs.SetObjectParameter
+        self._set_load = mbs.SetLoadParameter
+        self._gen = np.zeros(6 * len(m.load_nodes))
+        self._torque = np.zeros((n, 3))
+        self._no_corr = np.zeros((n, 6))
+        self._no_drive = np.zeros(3)
         mbs.SetPreNewtonResidualUserFunction(self._pre_newton)
         mbs.SetPostNewtonUserFunction(self._post_newton)
         mbs.SetPreStepUserFunction(self._pre_step)
@@ -283,10 +317,12 @@ class ExudynVehicleAdapter:
         return self.cb_ref[coach, :3] + q[j:j + 3], qt[j:j + 3]
 
     def write_loads(self, F: np.ndarray, drive=None) -> None:
-        """Write the wheelset loads and the drive force into the Exudyn loads.
+        """Write the wheelset loads and the drive force into the Exudyn model: one write of the
+        load object's generalized forces and one per wheelset torque
+        (:func:`generalized_loads_core`).
 
-        With a contact Jacobian, the connectors' force at the wheelset states of the last
-        :meth:`wheelset_states` call (the iterate the loads are for) is cancelled here.
+        With a contact Jacobian, the connectors' force at the wheelset states of that call is
+        cancelled here.
 
         Parameters
         ----------
@@ -294,17 +330,18 @@ class ExudynVehicleAdapter:
             (columns 0:3, 3:6)
         drive : ndarray (3,) or None, global drive force on the leading car body [N]
         """
-        m = self.model
-        st = self._set
+        corr = self._no_corr
         if self.jacobian is not None:
             self._F, self._drive = F[:, 0:6].copy(), drive
-            F = self._F + self.jacobian.correction(self.ws_pos, self.ws_vel, self.ws_omega)
-        # Python lists convert faster than numpy slices (4.5 against 6.1 us for eight calls)
-        for i, row in enumerate(F[:, 0:6].tolist()):
-            st(m.ws_force_loads[i], "loadVector", row[0:3])
-            st(m.ws_torque_loads[i], "loadVector", row[3:6])
-        if drive is not None:
-            st(m.drive_load, "loadVector", drive)
+            corr = self.jacobian.correction(self.ws_pos, self.ws_vel, self.ws_omega)
+        m = self.model
+        generalized_loads_core(m.load_base, F, corr, self._no_drive if drive is None else drive,
+                               self._gen, self._torque)
+        self._set(m.load_object, "forceVector", self._gen)
+        st = self._set_load
+        # Python lists convert faster than numpy rows
+        for i, row in enumerate(self._torque.tolist()):
+            st(m.ws_torque_loads[i], "loadVector", row)
 
     def set_contact_jacobian(self, K_global, D_global) -> None:
         """The contact's Jacobian for the connectors of the contact Jacobian

@@ -1,7 +1,8 @@
 """The contact's stiffness and damping in Exudyn's Newton Jacobian, without changing the physics.
 
-The wheel-rail contact enters the Exudyn model as applied loads (``LoadForceVector`` /
-``LoadTorqueVector`` written from the ``PreNewtonResidual`` user function), so Exudyn's Newton
+The wheel-rail contact enters the Exudyn model as applied loads (forces through the vehicle's
+load object, torques as ``LoadTorqueVector``, written from the ``PreNewtonResidual`` user
+function), so Exudyn's Newton
 iteration does not see its stiffness: the iteration matrix holds the inertia and the
 suspension only, and the stiff contact (about 1e9 N/m per wheel normal to the rail, creep
 forces acting like dampers ``c ~ f / V``) makes the iteration contract slowly.
@@ -129,7 +130,7 @@ class ContactJacobian:
         self._s_reset = None
         self.n_resets = 0
         mbs = model.mbs
-        n = len(model.ws_force_loads)
+        n = len(model.ws_markers)
         self.mbs = mbs
         self.alignment = alignment
         self.frame_update = float(frame_update)
@@ -144,7 +145,7 @@ class ContactJacobian:
         mg = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
         self.objects = []
         for i in range(n):
-            mw = mbs.GetLoad(model.ws_force_loads[i])["markerNumber"]
+            mw = model.ws_markers[i]
             p = np.asarray(mbs.GetNode(model.nodes["wheelset"][i])["referenceCoordinates"][:3], float)
             self.off[i] = self.A[i].T @ p
             self.objects.append(mbs.AddObject(ii.ObjectConnectorRigidBodySpringDamper(

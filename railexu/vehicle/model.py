@@ -54,9 +54,17 @@ class VehicleModel:
     nodes, bodies : dict of lists, ``"carbody"`` (1), ``"bogie"`` (2), ``"wheelset"`` (4),
         ``"axlebox"`` (8)
     ws_markers : list of 4 wheelset centre markers
-    ws_force_loads, ws_torque_loads : list of 4 load indices (global force / torque at the
-        wheelset centre, written by the coupling)
-    drive_load : load index of the longitudinal drive force on the car body
+    load_object : object index of the applied forces: one ``ObjectGenericODE2`` without
+        matrices over the nodes ``load_nodes``, whose ``forceVector`` holds the generalized
+        forces of gravity on every body (``load_base``) plus those of the coupling's forces on
+        the wheelset centres and of the drive on the leading car body (one parameter write
+        per iterate; global forces at a node's centre are its generalized forces)
+    ws_torque_loads : list of load indices, the global torque on each wheelset
+        (``LoadTorqueVector``, written by the coupling)
+    load_nodes : list of node indices of ``load_object``: the wheelset nodes (in wheelset
+        order), the leading car body's node, then the other bodies' nodes
+    load_base : ndarray (6 len(load_nodes),), the generalized forces of gravity [N]
+    gravity_forces : dict, node -> weight of its body (3,) [N]
     ws_coord_index : ndarray (4,) int, first ODE2 index of each wheelset node
     ws_ref : ndarray (4,6), reference coordinates (position, rotation vector) of the wheelsets
     cb_coord_index : int, first ODE2 index of the car-body node
@@ -74,9 +82,11 @@ class VehicleModel:
     nodes: dict = field(default_factory=dict)
     bodies: dict = field(default_factory=dict)
     ws_markers: list = field(default_factory=list)
-    ws_force_loads: list = field(default_factory=list)
+    load_object: int = -1
     ws_torque_loads: list = field(default_factory=list)
-    drive_load: int = -1
+    load_nodes: list = field(default_factory=list)
+    load_base: np.ndarray = None
+    gravity_forces: dict = field(default_factory=dict)
     joints: list = field(default_factory=list)
     primary: list = field(default_factory=list)
     secondary: list = field(default_factory=list)
@@ -204,6 +214,19 @@ def build_vehicle(geometry, params: VehicleParameters, s_lead: float, speed: flo
         obj = mbs.AddObject(ii.CartesianSpringDamper(markerNumbers=[ma, mb], stiffness=[k, k, k],
                                                      damping=[d, d, d]))
         model.couplers.append((obj, np.asarray(A[:, 0], float)))
+    # the applied loads, one object so that an iterate's loads are one write: the generalized
+    # forces of gravity on every body and of the coupling's loads on the wheelset nodes and
+    # the leading car body's node (the nodes sit at the bodies' centres of mass)
+    ws = list(model.nodes["wheelset"])
+    cb0 = model.nodes["carbody"][0]
+    model.load_nodes = ws + [cb0] + [n for n in model.gravity_forces if n not in ws and n != cb0]
+    base = np.zeros(6 * len(model.load_nodes))
+    for k, n in enumerate(model.load_nodes):
+        base[6 * k:6 * k + 3] = model.gravity_forces[n]
+    model.load_base = base
+    model.load_object = mbs.AddObject(ii.ObjectGenericODE2(
+        nodeNumbers=model.load_nodes, forceVector=base.tolist(),
+        visualization=ii.VObjectGenericODE2(show=False)))
     return model
 
 
@@ -271,8 +294,7 @@ def _add_coach(model, mbs, ground, al, params, s_lead, speed, r0, drop, rr, y_of
         b = mbs.AddObject(ii.ObjectRigidBody(mass=props.mass,
                                              inertia=[props.Ixx, props.Iyy, props.Izz, 0, 0, 0],
                                              nodeNumber=n))
-        mm = mbs.AddMarker(ii.MarkerBodyMass(bodyNumber=b))
-        mbs.AddLoad(ii.LoadMassProportional(markerNumber=mm, loadVector=gvec))
+        model.gravity_forces[n] = [props.mass * gz for gz in gvec]   # on the load object
         model.nodes.setdefault(name, []).append(n)
         model.bodies.setdefault(name, []).append(b)
         model.s_bodies.setdefault(name, []).append(float(s_arc))
@@ -337,8 +359,6 @@ def _add_coach(model, mbs, ground, al, params, s_lead, speed, r0, drop, rr, y_of
                 markerNumbers=[mb, ma], stiffness=K, damping=C, offset=off)))
         mwc = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=b_w, localPosition=[0.0, 0.0, 0.0]))
         model.ws_markers.append(mwc)
-        model.ws_force_loads.append(mbs.AddLoad(ii.LoadForceVector(markerNumber=mwc,
-                                                                   loadVector=[0.0, 0.0, 0.0])))
         model.ws_torque_loads.append(mbs.AddLoad(ii.LoadTorqueVector(markerNumber=mwc,
                                                                      loadVector=[0.0, 0.0, 0.0])))
         if fix_wheelsets:
@@ -358,7 +378,6 @@ def _add_coach(model, mbs, ground, al, params, s_lead, speed, r0, drop, rr, y_of
             markerNumbers=[mb, mc], stiffness=K, damping=C, offset=off)))
     if coach == 0:
         mcb = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=b_cb, localPosition=[0.0, 0.0, 0.0]))
-        model.drive_load = mbs.AddLoad(ii.LoadForceVector(markerNumber=mcb, loadVector=[0.0, 0.0, 0.0]))
         model.cb_marker = mcb
     return b_cb, p_cb, A_cb
 
