@@ -70,3 +70,22 @@ def test_load_outside_window_is_rejected():
         win.step_sparse([15], [1.0])
     with pytest.raises(ParameterError, match="window"):
         win.move(5, 50)
+
+
+def test_step_sparse_sums_repeated_dof():
+    """step_sparse with repeated dof equals step with the dense load vector summed in the test;
+    one value per dof is required."""
+    M, C, K = _chain(40)
+    a = WindowedNewmark(M, C, K, 1e-4, (5, 35))
+    b = WindowedNewmark(M, C, K, 1e-4, (5, 35))
+    idx = np.array([10, 11, 10, 30, 10])
+    val = np.array([1.0, -2.0, 0.5, 3.0, 0.25])
+    f = np.zeros(40)
+    for i, v in zip(idx, val):
+        f[i] += v
+    for _ in range(5):
+        a.step_sparse(idx, val)
+        b.step(f)
+    np.testing.assert_allclose(a.u, b.u, rtol=1e-13, atol=0.0)
+    with pytest.raises(ParameterError, match="one value per dof"):
+        a.step_sparse(idx, val[:3])

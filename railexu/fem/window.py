@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import time
 
+import numba
 import numpy as np
 import scipy.sparse as sp
 
@@ -28,6 +29,20 @@ from .._validate import ParameterError, check_positive
 from .solvers import Newmark
 
 __all__ = ["WindowedNewmark"]
+
+
+@numba.njit(cache=True)
+def _window_load_core(base, idx, values, i0, i1, out):  # pragma: no cover - compiled
+    """``out = base`` plus ``values`` summed at the window dof ``idx - i0``; False (``out``
+    undefined) when a dof lies outside ``[i0, i1)``."""
+    for k in range(idx.size):
+        if idx[k] < i0 or idx[k] >= i1:
+            return False
+    for i in range(base.size):
+        out[i] = base[i]
+    for k in range(idx.size):
+        out[idx[k] - i0] += values[k]
+    return True
 
 
 class WindowedNewmark:
@@ -171,11 +186,13 @@ class WindowedNewmark:
         values : array_like of float, loads [N, N m]
         """
         i0, i1 = self.window
-        idx = np.asarray(idx, dtype=np.int64)
-        if idx.size and (idx.min() < i0 or idx.max() >= i1):
+        idx = np.asarray(idx, dtype=np.int64).reshape(-1)
+        values = np.asarray(values, dtype=float).reshape(-1)
+        if idx.size != values.size:
+            raise ParameterError(f"{idx.size} dof and {values.size} values: need one value per dof")
+        f = np.empty(i1 - i0)
+        if not _window_load_core(self._f_couple, idx, values, i0, i1, f):
             raise ParameterError(f"load outside the active window ({i0}, {i1}): move the window first")
-        f = self._f_couple.copy()
-        np.add.at(f, idx - i0, np.asarray(values, dtype=float))
         self._w.step(f)
         self._write_back()
 
