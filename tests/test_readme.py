@@ -19,5 +19,5 @@ def test_readme_structure_example_runs():
 def test_readme_commands_match_ci():
     """The test command in the README is the one .ci/run calls."""
     ci = (README.parent / ".ci" / "run").read_text()
-    assert ".venv/bin/python -m pytest -q tests" in README.read_text()
-    assert ".venv/bin/python -m pytest -q tests" in ci
+    assert ".venv/bin/python -m pytest -q -n 2 --dist loadfile tests" in README.read_text()
+    assert ".venv/bin/python -m pytest -q -n 2 --dist loadfile tests" in ci
