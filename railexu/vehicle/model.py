@@ -376,9 +376,6 @@ def _add_coach(model, mbs, ground, al, params, s_lead, speed, r0, drop, rr, y_of
         off = [0.0, 0.0, Fz_sec / (2 * S.kz), 0.0, 0.0, 0.0]
         model.secondary.append(mbs.AddObject(ii.RigidBodySpringDamper(
             markerNumbers=[mb, mc], stiffness=K, damping=C, offset=off)))
-    if coach == 0:
-        mcb = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=b_cb, localPosition=[0.0, 0.0, 0.0]))
-        model.cb_marker = mcb
     return b_cb, p_cb, A_cb
 
 
