@@ -181,6 +181,9 @@ CONTACT_SCANS = ("adaptive", "every_step")
 #: the rail state the vehicle sees during a step on a flexible track: the last track state
 #: (the paper's forward stepping) or its secant extrapolation to the end of the step
 RAIL_PREDICTORS = ("none", "secant")
+#: where the flexible track's step runs: in a background thread while the vehicle starts its
+#: next step, or in place (bit-identical results)
+TRACK_STEPS = ("background", "inline")
 #: the initial state of a run that starts early in a transition (``run.transition_start``)
 TRANSITION_STARTS = ("linear", "lead_in")
 #: the iterate reuse (:class:`railexu.cosim.coupler.IterateReuse`): default and largest
@@ -210,6 +213,10 @@ class RunSpec:
                              "track: 'none' the last track state (the paper's forward stepping, "
                              "first order in dt) or 'secant' its extrapolation 2 u_n - u_(n-1) "
                              "to the end of the step", "-", choices=RAIL_PREDICTORS)
+    track_step: str = _f("background", "where the flexible track's step runs: 'background' "
+                         "(a thread of its own, while the vehicle starts its next step; it "
+                         "takes a second core) or 'inline' (in the vehicle's thread); the "
+                         "results are bit-identical", "-", choices=TRACK_STEPS)
     transition_start: str = _f("linear", "initial state of a run whose start is early in a "
                                "transition (the curvature under the wheelsets varying by more "
                                "than 30 %): 'linear' the linear sprung-body estimate, wheelsets "
@@ -243,6 +250,7 @@ class RunSpec:
         check_positive("run.max_lift_time", self.max_lift_time, "s")
         check_choice("run.contact_scan", self.contact_scan, CONTACT_SCANS)
         check_choice("run.rail_predictor", self.rail_predictor, RAIL_PREDICTORS)
+        check_choice("run.track_step", self.track_step, TRACK_STEPS)
         check_choice("run.transition_start", self.transition_start, TRANSITION_STARTS)
         check_range("run.reuse_dx", self.reuse_dx, 0.0, REUSE_DX_MAX, "m")
         check_range("run.reuse_dv", self.reuse_dv, 0.0, REUSE_DV_MAX, "m/s")

@@ -29,3 +29,19 @@ def test_two_runs_are_bit_identical(tmp_path):
         x, y = np.asarray(a[k]), np.asarray(b[k])
         assert x.dtype == y.dtype and x.shape == y.shape, k
         assert x.tobytes() == y.tobytes(), f"channel {k} differs between two runs"
+
+
+def test_track_step_in_background_is_bit_identical_to_inline():
+    """``run.track_step = "background"`` (the default) runs the same compiled track step in a
+    thread of its own: every channel equals the run with the step in place, bit for bit."""
+    res = {}
+    for mode in ("background", "inline"):
+        case = load_case("smoke", overrides={**OVERRIDES, "run.track_step": mode})
+        res[mode] = run_case(case, None, progress=False)
+        assert res[mode].summary["status"] == "completed"
+        assert res[mode].summary["track_step"] == mode
+    a, b = res["background"], res["inline"]
+    assert a.summary["track_wait_seconds"] > 0.0 and b.summary["track_wait_seconds"] == 0.0
+    for k in a.channels:
+        x, y = np.asarray(a[k]), np.asarray(b[k])
+        assert x.tobytes() == y.tobytes(), f"channel {k} differs between background and inline"

@@ -33,6 +33,7 @@ def test_defaults_are_the_papers_case():
     ({"run": {"reuse_dv": -1e-5}}, "run.reuse_dv"),
     ({"run": {"transition_start": "curve"}}, "run.transition_start"),
     ({"run": {"transition_start": "lead_in"}, "train": {"coaches": 2}}, "run.transition_start"),
+    ({"run": {"track_step": "thread"}}, "run.track_step"),
     ({"track": {"gauge": -1.0}}, "track.gauge"),
     ({"vehicle": {"speed_kmh": 0.0}}, "vehicle.speed_kmh"),
     ({"run": {"s_begin": 10.0, "s_end": 5.0}}, "run.s_end"),

@@ -75,10 +75,14 @@ class FlexibleRails:
     predictor : {"none", "secant"}, the rail state the vehicle sees during a step: the last
         completed track state (the paper's forward stepping) or the secant extrapolation of
         the last two to the end of the step (module docstring)
+    background : bool, run each track step in a background thread
+        (:meth:`railexu.fem.WindowedNewmark.step_sparse` with ``wait=False``) while the
+        vehicle starts its next step; the rail state is waited for where it is read
+        (:meth:`sections`, ``u``, ``v``). Bit-identical to the step run in place.
     """
 
     def __init__(self, track: TrackModel, dt: float, margin: float = 8.0, chunk: float = 8.0,
-                 predictor: str = "none"):
+                 predictor: str = "none", background: bool = False):
         check_positive("dt", dt, "s")
         check_choice("predictor", predictor, RAIL_PREDICTORS)
         check_positive("margin", margin, "m")
@@ -94,27 +98,60 @@ class FlexibleRails:
             raise ParameterError("track dof are not numbered along the track: the moving window needs them so")
         self.n = track.n_free
         self.integ: WindowedNewmark | None = None
-        self.u = np.zeros(self.n)
-        self.v = np.zeros(self.n)
+        self.background = bool(background)
+        self._u = np.zeros(self.n)
+        self._v = np.zeros(self.n)
+        self._pending: bool | None = None   # a background step runs (value: the window moved)
         self.track_seconds = 0.0
         self.n_track_steps = 0
         self.s_range = (track.s_lo, track.s_hi)
         self.predictor = predictor
-        self._seen = (self.u, self.v)   # the rail state the vehicle sees
-        self._u_prev = self.u
+        self._seen = (self._u, self._v)   # the rail state the vehicle sees
+        self._u_prev = self._u
+
+    # ---------------------------------------------------------------- state
+    @property
+    def u(self) -> np.ndarray:
+        """Displacements of the free dof after the last step (n,) [m, rad]."""
+        self._sync()
+        return self._u
+
+    @property
+    def v(self) -> np.ndarray:
+        """Velocities of the free dof after the last step (n,) [m/s, rad/s]."""
+        self._sync()
+        return self._v
+
+    def _sync(self) -> None:
+        """Wait for the background track step (if one runs) and complete it."""
+        if self._pending is None:
+            return
+        t0 = time.perf_counter()
+        moved = self._pending
+        self._pending = None
+        self._u, self._v = self.integ.u, self.integ.v
+        if self.predictor != "none":
+            self._extrapolate(moved)
+        self.track_seconds += time.perf_counter() - t0
+
+    def close(self) -> None:
+        """Finish the last track step and stop the background thread (if any)."""
+        self._sync()
+        if self.integ is not None:
+            self.integ.close()
 
     def _extrapolate(self, moved: bool) -> None:
         """The rail state seen during the next step (``predictor``); only the window's dof
         move, the held dof outside it are seen as they are."""
         if self.predictor == "none":
-            self._seen = (self.u, self.v)
+            self._seen = (self._u, self._v)
             return
         up = self._seen[0]
-        if moved or up is self.u:
-            up = self.u.copy()
+        if moved or up is self._u:
+            up = self._u.copy()
         i0, i1 = self.integ.window
-        np.subtract(2.0 * self.u[i0:i1], self._u_prev[i0:i1], out=up[i0:i1])
-        self._seen = (up, self.v)
+        np.subtract(2.0 * self._u[i0:i1], self._u_prev[i0:i1], out=up[i0:i1])
+        self._seen = (up, self._v)
 
     # ---------------------------------------------------------------- set-up
     def _dof_range(self, s_lo: float, s_hi: float) -> tuple[int, int]:
@@ -136,20 +173,21 @@ class FlexibleRails:
         s : (k,) centreline arc lengths of the loaded sections [m]
         forces, moments : (k, 3) global loads on the rail section centres [N, N m]
         """
+        self.close()
         f = np.zeros(self.n)
         self.track.add_loads_batch(f, sides, s, forces, moments)
-        self.u = static_solve(self.track.K, f)
-        self.v = np.zeros(self.n)
+        self._u = static_solve(self.track.K, f)
+        self._v = np.zeros(self.n)
         s = np.asarray(s, float)
         lo, hi = self._window_for(s.min(), s.max())
         self.integ = WindowedNewmark(self.track.M, self.track.C, self.track.K, self.dt,
                                      self._dof_range(lo, hi))
-        self.integ.initialise(self.u, self.v, f)
+        self.integ.initialise(self._u, self._v, f)
         self._win_s = (lo, hi)
-        self.u, self.v = self.integ.u, self.integ.v
-        self._u_prev = self.u.copy()
+        self._u, self._v = self.integ.u, self.integ.v
+        self._u_prev = self._u.copy()
         self._extrapolate(True)
-        return self.u
+        return self._u
 
     # ---------------------------------------------------------------- RailProvider
     def sections(self, side_idx, s):
@@ -164,6 +202,7 @@ class FlexibleRails:
         -------
         position (k,3) [m], frame (k,3,3), velocity (k,3) [m/s], omega (k,3) [rad/s]
         """
+        self._sync()
         u, v = self._seen
         return self.track.rail_sections_batch(side_idx, s, u, v, check=False)
 
@@ -177,6 +216,7 @@ class FlexibleRails:
         """
         if self.integ is None:
             raise ParameterError("FlexibleRails: call static_equilibrium() before stepping")
+        self._sync()
         t0 = time.perf_counter()
         s = loads.s
         s_min, s_max = float(s.min()), float(s.max())
@@ -195,10 +235,10 @@ class FlexibleRails:
         idx, val = self.track.loads_sparse(loads.sides, s, loads.force, loads.moment, check=False)
         if self.predictor != "none":
             i0, i1 = self.integ.window
-            self._u_prev[i0:i1] = self.u[i0:i1]
-        self.integ.step_sparse(idx, val)
-        self.u, self.v = self.integ.u, self.integ.v
-        if self.predictor != "none":
-            self._extrapolate(moved)
+            self._u_prev[i0:i1] = self._u[i0:i1]
+        self.integ.step_sparse(idx, val, wait=not self.background)
         self.n_track_steps += 1
+        self._pending = moved
         self.track_seconds += time.perf_counter() - t0
+        if not self.background:
+            self._sync()

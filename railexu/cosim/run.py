@@ -225,11 +225,13 @@ def run_case(case: Case | str | Path, out_dir: str | Path | None = None, progres
                 f"run.s_begin/run.s_end = {case.run.s_begin}/{case.run.s_end} m are invalid: the vehicle "
                 f"(rear wheelset {rear:.1f} m) must stay 5 m inside the FE track [{track.s_lo:.1f}, "
                 f"{track.s_hi:.1f}] m (track.s_start/track.s_end)")
-        rails = FlexibleRails(track, dt, predictor=case.run.rail_predictor)
+        rails = FlexibleRails(track, dt, predictor=case.run.rail_predictor,
+                              background=case.run.track_step == "background")
         rails.static_equilibrium(*_static_rail_loads(geometry, vparams, contact, case.run.s_begin,
                                                      train))
     else:
         rails = RigidRails(geometry)
+    flexible = rails if track is not None else None
     rails, contact, irr_hooks = apply_irregularities(case, geometry, rails, contact)
     summary = {
         "case": case.name, "rail_model": case.track.rail_model if track is not None else "rigid",
@@ -268,6 +270,9 @@ def run_case(case: Case | str | Path, out_dir: str | Path | None = None, progres
                                                    max_lift_time=case.run.max_lift_time))
     except SimulationError as exc:
         status, res = f"stopped: {exc}", exc.result
+    finally:
+        if flexible is not None:
+            flexible.close()   # the last track step finished, the background thread stopped
     dyn = time.perf_counter() - t_dyn0
     channels = _select(res.channels, case.run.output_every) if res is not None else {}
     summary.update({
@@ -282,9 +287,11 @@ def run_case(case: Case | str | Path, out_dir: str | Path | None = None, progres
             "constraint_error") is not None and len(channels["constraint_error"]) else None,
     })
     if track is not None:
-        summary["track_window_moves"] = int(rails.integ.n_moves)
-        summary["track_window_move_seconds"] = float(rails.integ.move_seconds)
-        summary["track_factorisation"] = rails.integ.factor_method
+        summary["track_window_moves"] = int(flexible.integ.n_moves)
+        summary["track_window_move_seconds"] = float(flexible.integ.move_seconds)
+        summary["track_factorisation"] = flexible.integ.factor_method
+        summary["track_step"] = case.run.track_step
+        summary["track_wait_seconds"] = float(flexible.integ.wait_seconds)
     summary["standards"] = standard_outputs(channels, summary)
     results = Results(channels, summary)
     if out is not None:

@@ -26,7 +26,8 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._validate import ParameterError, check_positive
-from .solvers import Newmark
+from .background import DONE, POSTED, BackgroundWorker, idle_or_exit, load_acquire, store_release
+from .solvers import Newmark, _ldl_step_core
 
 __all__ = ["WindowedNewmark"]
 
@@ -43,6 +44,58 @@ def _window_load_core(base, idx, values, i0, i1, out):  # pragma: no cover - com
     for k in range(idx.size):
         out[idx[k] - i0] += values[k]
     return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _background_step_loop(ctl, max_idle, indptr, indices, m_data, c_data, Lp, Li, Lx, d_inv,
+                          perm, c, st, f, w1, w2, work, u, v, a, i0):  # pragma: no cover - compiled
+    """The background worker's loop (:class:`~railexu.fem.background.BackgroundWorker`): job
+    ``k`` is one Newmark step (:func:`~railexu.fem.solvers._ldl_step_core`) from the window
+    state ``st[(k - 1) % 2]`` (rows u, v, a) to ``st[k % 2]`` with the window load ``f``, then
+    the new state written into the window ``[i0, i0 + nw)`` of the full-length ``u, v, a``."""
+    done = load_acquire(ctl, DONE)
+    idle = 0
+    nw = st.shape[2]
+    while True:
+        if load_acquire(ctl, POSTED) != done:
+            p = done % 2
+            q = 1 - p
+            _ldl_step_core(indptr, indices, m_data, c_data, Lp, Li, Lx, d_inv, perm, c,
+                           st[p, 0], st[p, 1], st[p, 2], f, w1, w2, work,
+                           st[q, 0], st[q, 1], st[q, 2])
+            for i in range(nw):
+                u[i0 + i] = st[q, 0, i]
+                v[i0 + i] = st[q, 1, i]
+                a[i0 + i] = st[q, 2, i]
+            done += 1
+            store_release(ctl, DONE, done)
+            idle = 0
+        else:
+            idle += 1
+            r = idle_or_exit(ctl, idle, max_idle)
+            if r >= 0:
+                return r
+
+
+class _BackgroundStep:
+    """The window integrator's steps in a background thread: its own double-buffered copy of
+    the window's state, the load buffer ``f`` and the worker."""
+
+    def __init__(self, w: Newmark, u, v, a, i0: int):
+        n = w.n
+        self.st = np.empty((2, 3, n))
+        self.st[0, 0], self.st[0, 1], self.st[0, 2] = w.u, w.v, w.a
+        self.f = np.empty(n)
+        fac = w._factor
+        self.worker = BackgroundWorker(
+            _background_step_loop,
+            (*w._mc, *fac._f, w.c, self.st, self.f, np.empty(n), np.empty(n), np.empty(n),
+             u, v, a, i0), name="railexu-track-step")
+
+    def hand_back(self, w: Newmark) -> None:
+        """The final state to the window's integrator (after the worker closed)."""
+        p = self.worker.posted % 2
+        w.u, w.v, w.a = (self.st[p, 0].copy(), self.st[p, 1].copy(), self.st[p, 2].copy())
 
 
 class WindowedNewmark:
@@ -70,16 +123,57 @@ class WindowedNewmark:
         self.K = sp.csr_matrix(K)
         self.n = self.K.shape[0]
         self.dt, self.gamma, self.beta, self.solver = float(dt), float(gamma), float(beta), solver
-        self.u = np.zeros(self.n)
-        self.v = np.zeros(self.n)
-        self.a = np.zeros(self.n)
+        self._u = np.zeros(self.n)
+        self._v = np.zeros(self.n)
+        self._a = np.zeros(self.n)
         self.t = 0.0
         self.n_steps = 0
         self.n_moves = 0
         self.move_seconds = 0.0
         self._w = None
+        self._bg: _BackgroundStep | None = None
+        #: time the caller waited for background steps to finish [s]
+        self.wait_seconds = 0.0
         self.window = (0, 0)
         self.move(*window)
+
+    # ------------------------------------------------------------------ state
+    @property
+    def u(self) -> np.ndarray:
+        """Displacements of all dof (n,) [m, rad] (waits for a background step)."""
+        self.wait()
+        return self._u
+
+    @property
+    def v(self) -> np.ndarray:
+        """Velocities of all dof (n,) [m/s, rad/s] (waits for a background step)."""
+        self.wait()
+        return self._v
+
+    @property
+    def a(self) -> np.ndarray:
+        """Accelerations of all dof (n,) [m/s^2, rad/s^2] (waits for a background step)."""
+        self.wait()
+        return self._a
+
+    def wait(self) -> None:
+        """Return once the step running in the background (:meth:`step_sparse` with
+        ``wait=False``) has finished; at once if none runs."""
+        bg = self._bg
+        if bg is not None and bg.worker.busy:
+            t0 = time.perf_counter()
+            bg.worker.wait()
+            self.wait_seconds += time.perf_counter() - t0
+
+    def close(self) -> None:
+        """Stop the background thread (if any): the state is handed back to the window's
+        integrator. Steps may follow; a later background step starts a new thread."""
+        bg = self._bg
+        if bg is None:
+            return
+        self._bg = None
+        bg.worker.close()
+        bg.hand_back(self._w)
 
     # ------------------------------------------------------------------
     def move(self, i0: int, i1: int) -> None:
@@ -98,14 +192,15 @@ class WindowedNewmark:
             raise ParameterError(f"window = ({i0}, {i1}) is invalid: must satisfy 0 <= i0 < i1 <= {self.n}")
         if (i0, i1) == self.window:
             return
+        self.close()
         t0 = time.perf_counter()
         if self._w is not None:  # write back and hold the dof that leave
             j0, j1 = self.window
             keep = np.zeros(self.n, dtype=bool)
             keep[i0:i1] = True
             out = np.arange(j0, j1)[~keep[j0:j1]]
-            self.v[out] = 0.0
-            self.a[out] = 0.0
+            self._v[out] = 0.0
+            self._a[out] = 0.0
         sl = slice(i0, i1)
         Mw, Kw = self.M[sl, sl], self.K[sl, sl]
         Cw = None if self.C is None else self.C[sl, sl]
@@ -113,9 +208,9 @@ class WindowedNewmark:
         # constant coupling load of the held dof outside the window
         outside = np.ones(self.n, dtype=bool)
         outside[sl] = False
-        uo = np.where(outside, self.u, 0.0)
+        uo = np.where(outside, self._u, 0.0)
         self._f_couple = -(self.K[sl, :] @ uo)
-        w.initialise(self.u[sl].copy(), self.v[sl].copy(), None, a0=self.a[sl].copy(), t0=self.t)
+        w.initialise(self._u[sl].copy(), self._v[sl].copy(), None, a0=self._a[sl].copy(), t0=self.t)
         self._w = w
         self.window = (i0, i1)
         self.n_moves += 1
@@ -136,29 +231,30 @@ class WindowedNewmark:
         a0 : ndarray (n,) or None, acceleration [m/s^2, rad/s^2]
         t0 : float, initial time [s]
         """
+        self.close()
         z = np.zeros(self.n)
-        self.u = z.copy() if u0 is None else np.array(u0, dtype=float)
-        self.v = z.copy() if v0 is None else np.array(v0, dtype=float)
+        self._u = z.copy() if u0 is None else np.array(u0, dtype=float)
+        self._v = z.copy() if v0 is None else np.array(v0, dtype=float)
         self.t = float(t0)
         i0, i1 = self.window
         sl = slice(i0, i1)
         outside = np.ones(self.n, dtype=bool)
         outside[sl] = False
-        self._f_couple = -(self.K[sl, :] @ np.where(outside, self.u, 0.0))
+        self._f_couple = -(self.K[sl, :] @ np.where(outside, self._u, 0.0))
         fw = self._f_couple.copy()
         if f0 is not None:
             fw += np.asarray(f0, dtype=float)[sl]
         aw = None if a0 is None else np.asarray(a0, dtype=float)[sl]
-        self._w.initialise(self.u[sl].copy(), self.v[sl].copy(), fw, a0=aw, t0=self.t)
-        self.a = z.copy() if a0 is None else np.array(a0, dtype=float)
-        self.a[sl] = self._w.a
+        self._w.initialise(self._u[sl].copy(), self._v[sl].copy(), fw, a0=aw, t0=self.t)
+        self._a = z.copy() if a0 is None else np.array(a0, dtype=float)
+        self._a[sl] = self._w.a
         self.n_steps = 0
 
     def _write_back(self) -> None:
         i0, i1 = self.window
-        self.u[i0:i1] = self._w.u
-        self.v[i0:i1] = self._w.v
-        self.a[i0:i1] = self._w.a
+        self._u[i0:i1] = self._w.u
+        self._v[i0:i1] = self._w.v
+        self._a[i0:i1] = self._w.a
         self.t = self._w.t
         self.n_steps += 1
 
@@ -167,6 +263,7 @@ class WindowedNewmark:
 
         Loads outside the window are rejected: they would be lost.
         """
+        self.close()
         i0, i1 = self.window
         f = self._f_couple.copy()
         if f_next is not None:
@@ -177,24 +274,43 @@ class WindowedNewmark:
         self._w.step(f)
         self._write_back()
 
-    def step_sparse(self, idx, values) -> None:
+    def step_sparse(self, idx, values, wait: bool = True) -> None:
         """Advance one ``dt`` with a load on a few dof (full numbering; repeats summed).
 
         Parameters
         ----------
         idx : array_like of int, dof indices [-]
         values : array_like of float, loads [N, N m]
+        wait : bool, False runs the step in a background thread (:mod:`railexu.fem.background`)
+            and returns at once; reading ``u``, ``v``, ``a``, the next step, a window move or
+            :meth:`wait` waits for it. The step is the same compiled computation as with
+            ``wait=True``, so the results are bit-identical. Needs the LDL^T factorisation
+            (``factor_method == "qdldl"``); with another one the step runs here.
         """
+        self.wait()
         i0, i1 = self.window
         idx = np.asarray(idx, dtype=np.int64).reshape(-1)
         values = np.asarray(values, dtype=float).reshape(-1)
         if idx.size != values.size:
             raise ParameterError(f"{idx.size} dof and {values.size} values: need one value per dof")
-        f = np.empty(i1 - i0)
+        background = not wait and self._w.factor_method == "qdldl"
+        if not background:
+            self.close()
+        elif self._bg is None:
+            self._bg = _BackgroundStep(self._w, self._u, self._v, self._a, i0)
+        f = self._bg.f if background else np.empty(i1 - i0)
         if not _window_load_core(self._f_couple, idx, values, i0, i1, f):
             raise ParameterError(f"load outside the active window ({i0}, {i1}): move the window first")
-        self._w.step(f)
-        self._write_back()
+        if not background:
+            self._w.step(f)
+            self._write_back()
+            return
+        self._bg.worker.post()
+        w = self._w
+        w.t += w.dt
+        w.n_steps += 1
+        self.t = w.t
+        self.n_steps += 1
 
     def energy(self) -> tuple[float, float]:
         """``(kinetic, strain)`` energy of the whole structure [J]."""
