@@ -502,7 +502,10 @@ def run_study(spec: StudySpec, out: str | os.PathLike, workers: int = 1, mpi: bo
     ----------
     spec : StudySpec, from :func:`load_study`
     out : path, study directory
-    workers : int, local worker processes (1: the cases run one after the other in this process)
+    workers : int, local worker processes (1: the cases run one after the other in this process);
+        a case on a flexible track also steps its track in a thread of its own by default
+        (``run.track_step = "background"``), so ``workers`` cases keep up to twice as many
+        threads busy: set ``run.track_step = "inline"`` in the base case for one core per case
     mpi : bool, run the cases on the MPI ranks (start under ``mpiexec``); ``workers`` is ignored
     progress : bool, show a progress bar over the cases (with the running ones)
     retry_failed : bool, rerun the cases recorded as failed
