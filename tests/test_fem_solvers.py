@@ -331,22 +331,28 @@ def test_newmark_step_sparse_equals_step():
     np.testing.assert_allclose(a.v, b.v, rtol=1e-12, atol=1e-16)
 
 
-@pytest.mark.parametrize("gamma, beta", [(0.5, 0.25), (0.6, 0.3025)])
-def test_newmark_step_against_dense_brute_force(gamma, beta):
+@pytest.mark.parametrize("gamma, beta, symmetric", [(0.5, 0.25, True), (0.6, 0.3025, True),
+                                                    (0.5, 0.25, False)])
+def test_newmark_step_against_dense_brute_force(gamma, beta, symmetric):
     """Reference: the Newmark step written out densely in the test (numpy solve of
     ``(K + a0 M + a1 C) u1 = f + M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a)``, the
     textbook coefficients of Newmark's method, Bathe, Finite Element Procedures, 9.2.4), on
     matrices whose patterns differ (C has entries where M has none and one entry where
-    M + C cancels: the compiled one-pass effective load must keep it)."""
+    M + C cancels: the compiled one-pass effective load must keep it). Symmetric M and C use
+    the effective load's upper-triangle pass; a C with one entry off its mirror image the pass
+    over the whole pattern."""
     M, C, K, _ = track_like_matrices(5)
     n = K.shape[0]
     C = sp.lil_matrix(C)
     C[0, n - 1] = C[n - 1, 0] = 3.0
     M = sp.lil_matrix(M)
     C[2, 3] = C[3, 2] = -float(M[2, 3]) if M[2, 3] != 0 else 1.0
+    if not symmetric:
+        C[1, 4] = float(C[1, 4]) + 5.0
     M, C = sp.csr_matrix(M), sp.csr_matrix(C)
     dt = 2e-4
     nm = Newmark(M, C, K, dt, gamma=gamma, beta=beta)
+    assert nm._mc[-1] is symmetric     # the upper-triangle pass (mirror) on symmetric M, C
     rng = np.random.default_rng(7)
     u, v, acc = (rng.standard_normal(n) * s for s in (1e-4, 1e-2, 1.0))
     nm.initialise(u, v, None, a0=acc)

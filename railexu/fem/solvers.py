@@ -270,32 +270,59 @@ def newmark_coefficients(dt: float, gamma: float = 0.5, beta: float = 0.25) -> n
 
 
 @numba.njit(cache=True)
-def _effective_load_core(indptr, indices, m_data, c_data, u, v, a, c, base, w1, w2,
-                         out):  # pragma: no cover - compiled
-    """``out = base + M (c0 u + c2 v + c3 a) + C (c1 u + c4 v + c5 a)`` in one pass over the
-    rows of the union pattern of ``M`` and ``C`` (CSR ``indptr, indices``; ``m_data``,
-    ``c_data`` their entries on it; ``w1``, ``w2`` working arrays (n,))."""
+def _effective_load_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, u, v, a, c,
+                         base, w1, w2, out):  # pragma: no cover - compiled
+    """``out = base + M (c0 u + c2 v + c3 a) + C (c1 u + c4 v + c5 a)`` in one pass.
+
+    ``m_diag``, ``c_diag`` are the diagonals of ``M`` and ``C``; ``indptr, indices`` (CSR) the
+    off-diagonal part of the union pattern of ``M`` and ``C``, ``m_data``, ``c_data`` their
+    entries on it. With ``mirror`` the pattern is the strict upper triangle of symmetric
+    ``M`` and ``C`` and each entry also stands for its mirror image (half the entries read,
+    :func:`_effective_load_pattern`). ``w1``, ``w2``: working arrays (n,).
+    """
     for i in range(u.size):
         w1[i] = c[0] * u[i] + c[2] * v[i] + c[3] * a[i]
         w2[i] = c[1] * u[i] + c[4] * v[i] + c[5] * a[i]
-    for i in range(u.size):
-        acc = base[i]
-        for k in range(indptr[i], indptr[i + 1]):
-            j = indices[k]
-            acc += m_data[k] * w1[j] + c_data[k] * w2[j]
-        out[i] = acc
+        out[i] = base[i] + m_diag[i] * w1[i] + c_diag[i] * w2[i]
+    if mirror:
+        for i in range(u.size):
+            acc = 0.0
+            x1 = w1[i]
+            x2 = w2[i]
+            for k in range(indptr[i], indptr[i + 1]):
+                j = indices[k]
+                mk = m_data[k]
+                ck = c_data[k]
+                acc += mk * w1[j] + ck * w2[j]
+                out[j] += mk * x1 + ck * x2
+            out[i] += acc
+    else:
+        for i in range(u.size):
+            acc = 0.0
+            for k in range(indptr[i], indptr[i + 1]):
+                j = indices[k]
+                acc += m_data[k] * w1[j] + c_data[k] * w2[j]
+            out[i] += acc
 
 
-def _union_pattern(M, C):
-    """CSR pattern of ``M + C`` (sorted, no entry dropped where the two cancel) and the
-    entries of ``M`` and ``C`` on it: ``(indptr, indices, m_data, c_data)``."""
+def _effective_load_pattern(M, C):
+    """The operands of :func:`_effective_load_core` for ``M`` and ``C`` (CSR, sorted):
+    ``(indptr, indices, m_data, c_data, m_diag, c_diag, mirror)``.
+
+    The off-diagonal pattern is that of ``M + C`` (no entry dropped where the two cancel);
+    when both are symmetric (:func:`_is_symmetric`, as every assembled structure's are) only
+    its strict upper triangle is kept (``mirror``): the step then reads half the entries, and
+    uses the upper triangle's values as the factorisation of ``K_eff`` does.
+    """
     n = M.shape[0]
+    mirror = _is_symmetric(M) and _is_symmetric(C)
 
     def keys_of(A):
         A = sp.csr_matrix(A, copy=True)
         A.sum_duplicates()      # also sorts the indices: the keys come out sorted
         rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(A.indptr))
-        return rows * n + A.indices, A.data
+        keep = A.indices > rows if mirror else A.indices != rows
+        return (rows * n + A.indices)[keep], A.data[keep]
 
     key_m, val_m = keys_of(M)
     key_c, val_c = keys_of(C)
@@ -310,9 +337,12 @@ def _union_pattern(M, C):
     rows = keys // n
     indptr = np.zeros(n + 1, np.uint64)
     np.cumsum(np.bincount(rows, minlength=n), out=indptr[1:])
+    m_diag = np.ascontiguousarray(sp.csr_matrix(M).diagonal(), float)
+    c_diag = np.ascontiguousarray(sp.csr_matrix(C).diagonal(), float)
     # unsigned indices: numba then drops its negative-index wrap-around test from the loads
     # (measured: 1.4-2x faster, as fast as scipy's compiled mat-vec)
-    return indptr, (keys % n).astype(np.uint32), m_data, c_data
+    return (indptr, (keys % n).astype(np.uint32), m_data, c_data, m_diag, c_diag,
+            bool(mirror))
 
 
 @numba.njit(cache=True)
@@ -325,12 +355,13 @@ def _correct(u_new, u, v, a, c, v_new, a_new):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def _ldl_step_core(indptr, indices, m_data, c_data, Lp, Li, Lx, d_inv, perm, c, u, v, a, f,
-                   w1, w2, work, u_new, v_new, a_new):  # pragma: no cover - compiled
+def _ldl_step_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li, Lx, d_inv,
+                   perm, c, u, v, a, f, w1, w2, work, u_new, v_new, a_new):  # pragma: no cover - compiled
     """One Newmark step with an LDL^T factorisation in one compiled call: the effective load
     (:func:`_effective_load_core`, into ``v_new`` as scratch), the solve
     (:func:`_ldl_solve_core`) into ``u_new``, the correction (:func:`_correct`)."""
-    _effective_load_core(indptr, indices, m_data, c_data, u, v, a, c, f, w1, w2, v_new)
+    _effective_load_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, u, v, a, c, f,
+                         w1, w2, v_new)
     _ldl_solve_core(Lp, Li, Lx, d_inv, perm, v_new, u_new, work)
     _correct(u_new, u, v, a, c, v_new, a_new)
 
@@ -352,7 +383,8 @@ class Newmark:
 
     ``K_eff = K + a0 M + a1 C`` is factorised once in the constructor. Each
     :meth:`step` costs one solve with that factorisation plus one compiled pass over
-    the union pattern of ``M`` and ``C`` (the effective load) and a few vector updates::
+    the union pattern of ``M`` and ``C`` (the effective load; its upper triangle when both are
+    symmetric) and a few vector updates::
 
         f_eff   = f_{n+1} + M (a0 u + a2 v + a3 a) + C (a1 u + a4 v + a5 a)
         u_{n+1} = K_eff^-1 f_eff
@@ -407,7 +439,8 @@ class Newmark:
         self._w1 = np.empty(n)
         self._w2 = np.empty(n)
         # M and C on one pattern: the effective load in one compiled pass
-        self._mc = _union_pattern(self.M, self.C if self.C is not None else sp.csr_matrix((n, n)))
+        self._mc = _effective_load_pattern(self.M, self.C if self.C is not None
+                                           else sp.csr_matrix((n, n)))
         self._zero = np.zeros(n)
 
     # ------------------------------------------------------------------

@@ -47,8 +47,8 @@ def _window_load_core(base, idx, values, i0, i1, out):  # pragma: no cover - com
 
 
 @numba.njit(cache=True, nogil=True)
-def _background_step_loop(ctl, max_idle, indptr, indices, m_data, c_data, Lp, Li, Lx, d_inv,
-                          perm, c, st, f, w1, w2, work, u, v, a, i0):  # pragma: no cover - compiled
+def _background_step_loop(ctl, max_idle, indptr, indices, m_data, c_data, m_diag, c_diag, mirror,
+                          Lp, Li, Lx, d_inv, perm, c, st, f, w1, w2, work, u, v, a, i0):  # pragma: no cover - compiled
     """The background worker's loop (:class:`~railexu.fem.background.BackgroundWorker`): job
     ``k`` is one Newmark step (:func:`~railexu.fem.solvers._ldl_step_core`) from the window
     state ``st[(k - 1) % 2]`` (rows u, v, a) to ``st[k % 2]`` with the window load ``f``, then
@@ -60,8 +60,8 @@ def _background_step_loop(ctl, max_idle, indptr, indices, m_data, c_data, Lp, Li
         if load_acquire(ctl, POSTED) != done:
             p = done % 2
             q = 1 - p
-            _ldl_step_core(indptr, indices, m_data, c_data, Lp, Li, Lx, d_inv, perm, c,
-                           st[p, 0], st[p, 1], st[p, 2], f, w1, w2, work,
+            _ldl_step_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li, Lx,
+                           d_inv, perm, c, st[p, 0], st[p, 1], st[p, 2], f, w1, w2, work,
                            st[q, 0], st[q, 1], st[q, 2])
             for i in range(nw):
                 u[i0 + i] = st[q, 0, i]
