@@ -327,8 +327,9 @@ def test_newmark_step_sparse_equals_step():
     for _ in range(5):
         a.step(f)
         b.step_sparse(idx, val)
-    np.testing.assert_allclose(a.u, b.u, rtol=1e-12, atol=1e-20)
-    np.testing.assert_allclose(a.v, b.v, rtol=1e-12, atol=1e-16)
+    # the load enters the two ways at different places of the solve (linearity): round-off
+    np.testing.assert_allclose(a.u, b.u, rtol=1e-12, atol=1e-12 * np.abs(a.u).max())
+    np.testing.assert_allclose(a.v, b.v, rtol=1e-12, atol=1e-12 * np.abs(a.v).max())
 
 
 @pytest.mark.parametrize("gamma, beta, symmetric", [(0.5, 0.25, True), (0.6, 0.3025, True),

@@ -84,7 +84,7 @@ def test_wheel_carries_the_compiled_kernels(installed, tmp_path, monkeypatch):
     site, whl = installed
     names = zipfile.ZipFile(whl).namelist()
     for kernel in ("contact/__pycache__/forces.evaluate_wheels_core-",
-                   "fem/__pycache__/solvers._ldl_step_core-"):
+                   "fem/__pycache__/solvers._ldl_finish_core-"):
         assert any(n.startswith("railexu/" + kernel) and n.endswith(".nbi") for n in names), kernel
     monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)    # numba's cache in the package
     for case, *sets in (("smoke", "run.s_end=0.5"),

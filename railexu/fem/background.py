@@ -19,7 +19,8 @@ Control array ``ctl`` (:data:`CTL_SIZE` entries):
 
 * ``ctl[POSTED]``: the last job number posted by the caller;
 * ``ctl[DONE]``: the last job number finished by the worker;
-* ``ctl[EXIT]``: nonzero asks the kernel to return (the thread ends).
+* ``ctl[EXIT]``: nonzero asks the kernel to return (the thread ends);
+* ``ctl[ARG]``: a job's integer argument, written by the caller before it posts.
 
 The worker's kernel has the signature ``loop(ctl, max_idle, *args) -> int`` and follows
 the pattern of :func:`idle_or_exit`: it returns 0 when asked to exit and 1 after
@@ -38,12 +39,12 @@ from numba.core import cgutils, types
 from numba.extending import intrinsic
 
 __all__ = ["load_acquire", "store_release", "cpu_relax", "idle_or_exit", "BackgroundWorker", "CTL_SIZE",
-           "POSTED", "DONE", "EXIT", "MAX_IDLE"]
+           "POSTED", "DONE", "EXIT", "ARG", "MAX_IDLE"]
 
 #: indices into the control array
-POSTED, DONE, EXIT = 0, 1, 2
+POSTED, DONE, EXIT, ARG = 0, 1, 2, 3
 #: entries of the control array
-CTL_SIZE = 3
+CTL_SIZE = 4
 #: empty polls before an idle worker's kernel returns and the thread blocks (a few tens of
 #: ms on this machine: long against the gap between the track steps of a run)
 MAX_IDLE = 1_000_000

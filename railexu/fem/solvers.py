@@ -70,17 +70,23 @@ class _SuperLUFactor:
 
 
 @numba.njit(cache=True, fastmath={"reassoc", "contract"})
-def _ldl_solve_core(Lp, Li, Lx, d_inv, perm, b, x, work):  # pragma: no cover - compiled
-    """``x = A^-1 b`` for ``A = P (I + L) D (I + L)^T P^T``: ``work = b[perm]``, the forward
-    solve with the strictly lower ``L`` (CSC ``Lp, Li, Lx``), ``D^-1``, the backward solve
-    with ``L^T``, ``x[perm] = work`` (unsigned indices: no wrap-around tests in the loops)."""
-    n = b.size
-    for i in range(n):
-        work[i] = b[perm[i]]
-    for i in range(n):
+def _ldl_forward_core(Lp, Li, Lx, work, skip_zeros):  # pragma: no cover - compiled
+    """In place, the forward solve ``(I + L) y = work`` with the strictly lower ``L`` (CSC
+    ``Lp, Li, Lx``, unsigned indices: no wrap-around tests in the loops). With ``skip_zeros``
+    the columns whose entry is zero are skipped (exact: they add nothing), so a right-hand
+    side on a few dof costs the columns it reaches in the elimination tree only."""
+    for i in range(work.size):
         wi = work[i]
+        if skip_zeros and wi == 0.0:
+            continue
         for k in range(Lp[i], Lp[i + 1]):
             work[Li[k]] -= Lx[k] * wi
+
+
+@numba.njit(cache=True, fastmath={"reassoc", "contract"})
+def _ldl_backward_core(Lp, Li, Lx, d_inv, work):  # pragma: no cover - compiled
+    """In place, ``work = (I + L)^-T D^-1 work`` (the diagonal, then the backward solve)."""
+    n = work.size
     for i in range(n):
         work[i] *= d_inv[i]
     for ii in range(n):
@@ -89,6 +95,18 @@ def _ldl_solve_core(Lp, Li, Lx, d_inv, perm, b, x, work):  # pragma: no cover - 
         for k in range(Lp[i], Lp[i + np.uint64(1)]):
             acc += Lx[k] * work[Li[k]]
         work[i] -= acc
+
+
+@numba.njit(cache=True)
+def _ldl_solve_core(Lp, Li, Lx, d_inv, perm, b, x, work):  # pragma: no cover - compiled
+    """``x = A^-1 b`` for ``A = P (I + L) D (I + L)^T P^T``: ``work = b[perm]``, the forward
+    solve (:func:`_ldl_forward_core`), ``D^-1`` and the backward solve
+    (:func:`_ldl_backward_core`), ``x[perm] = work``."""
+    n = b.size
+    for i in range(n):
+        work[i] = b[perm[i]]
+    _ldl_forward_core(Lp, Li, Lx, work, False)
+    _ldl_backward_core(Lp, Li, Lx, d_inv, work)
     for i in range(n):
         x[perm[i]] = work[i]
 
@@ -112,6 +130,9 @@ class _QDLDLFactor:
         self._f = (L.indptr.astype(np.uint64), L.indices.astype(np.uint32),
                    np.ascontiguousarray(L.data, float), 1.0 / d,
                    np.asarray(perm).astype(np.uint64))
+        #: the inverse permutation: dof ``i`` is row ``iperm[i]`` of the factor
+        self.iperm = np.empty(A.shape[0], np.uint64)
+        self.iperm[self._f[4]] = np.arange(A.shape[0], dtype=np.uint64)
         self._work = np.empty(A.shape[0])
 
     def solve(self, b):
@@ -354,16 +375,43 @@ def _correct(u_new, u, v, a, c, v_new, a_new):  # pragma: no cover - compiled
         a_new[i] = an
 
 
-@numba.njit(cache=True)
-def _ldl_step_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li, Lx, d_inv,
-                   perm, c, u, v, a, f, w1, w2, work, u_new, v_new, a_new):  # pragma: no cover - compiled
-    """One Newmark step with an LDL^T factorisation in one compiled call: the effective load
-    (:func:`_effective_load_core`, into ``v_new`` as scratch), the solve
-    (:func:`_ldl_solve_core`) into ``u_new``, the correction (:func:`_correct`)."""
-    _effective_load_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, u, v, a, c, f,
-                         w1, w2, v_new)
-    _ldl_solve_core(Lp, Li, Lx, d_inv, perm, v_new, u_new, work)
+@numba.njit(cache=True, nogil=True)
+def _ldl_history_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li, Lx, perm,
+                      c, u, v, a, base, w1, w2, h, y):  # pragma: no cover - compiled
+    """The part of a Newmark step with an LDL^T factorisation that is known before the step's
+    load: the effective load of the state ``(u, v, a)`` and the constant load ``base``,
+    ``h = base + M (c0 u + c2 v + c3 a) + C (c1 u + c4 v + c5 a)``
+    (:func:`_effective_load_core`), and its forward solve ``y = (I + L)^-1 P h``."""
+    _effective_load_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, u, v, a, c,
+                         base, w1, w2, h)
+    for i in range(h.size):
+        y[i] = h[perm[i]]
+    _ldl_forward_core(Lp, Li, Lx, y, False)
+
+
+@numba.njit(cache=True, nogil=True)
+def _ldl_finish_core(Lp, Li, Lx, d_inv, perm, iperm, c, u, v, a, y, f_idx, f_val, m, work,
+                     u_new, v_new, a_new):  # pragma: no cover - compiled
+    """The rest of the step (:func:`_ldl_history_core` made ``y``) for the load on a few dof:
+    ``f_val[:m]`` at the dof ``f_idx[:m]`` (repeats summed). By linearity, the forward solve of
+    the load alone (its columns only, :func:`_ldl_forward_core`) added to ``y``, the backward
+    solve, ``u_new``, and the correction (:func:`_correct`) to ``v_new``, ``a_new``."""
+    n = y.size
+    for i in range(n):
+        work[i] = 0.0
+    for k in range(m):
+        work[iperm[f_idx[k]]] += f_val[k]
+    _ldl_forward_core(Lp, Li, Lx, work, True)
+    for i in range(n):
+        work[i] += y[i]
+    _ldl_backward_core(Lp, Li, Lx, d_inv, work)
+    for i in range(n):
+        u_new[perm[i]] = work[i]
     _correct(u_new, u, v, a, c, v_new, a_new)
+
+
+_NO_DOF = np.zeros(0, np.int64)
+_NO_VALUE = np.zeros(0)
 
 
 def _as_csr(name: str, A, n: int | None):
@@ -442,6 +490,7 @@ class Newmark:
         self._mc = _effective_load_pattern(self.M, self.C if self.C is not None
                                            else sp.csr_matrix((n, n)))
         self._zero = np.zeros(n)
+        self._hist = (np.empty(n), np.empty(n))   # the history's effective load and forward solve
 
     # ------------------------------------------------------------------
     def initialise(self, u0=None, v0=None, f0=None, a0=None, t0: float = 0.0) -> None:
@@ -552,15 +601,10 @@ class Newmark:
             f = np.ascontiguousarray(f_next, dtype=float)
             if f.shape != (self.n,):
                 raise ParameterError(f"f_next shape {f.shape} is invalid: must be ({self.n},)")
-        fac = self._factor
-        if not isinstance(fac, _QDLDLFactor):
+        if not isinstance(self._factor, _QDLDLFactor):
             self._advance(self.effective_load(f))
             return
-        n = self.n
-        u_new, v_new, a_new = np.empty(n), np.empty(n), np.empty(n)
-        _ldl_step_core(*self._mc, *fac._f, self.c, self.u, self.v, self.a, f, self._w1,
-                       self._w2, fac._work, u_new, v_new, a_new)
-        self._rebind(u_new, v_new, a_new)
+        self.step_split(f, _NO_DOF, _NO_VALUE)
 
     def step_sparse(self, idx, values) -> None:
         """Advance one ``dt`` with a load given on a few dof only.
@@ -570,9 +614,34 @@ class Newmark:
         idx : array_like of int, free dof indices (repeats are summed)
         values : array_like of float, load on those dof [N, N m]
         """
-        f = np.zeros(self.n)
-        np.add.at(f, np.asarray(idx, dtype=np.int64), np.asarray(values, dtype=float))
-        self.step(f)
+        idx = np.ascontiguousarray(idx, dtype=np.int64).reshape(-1)
+        values = np.ascontiguousarray(values, dtype=float).reshape(-1)
+        if idx.size != values.size:
+            raise ParameterError(f"{idx.size} dof and {values.size} values: need one value per dof")
+        if idx.size and (idx.min() < 0 or idx.max() >= self.n):
+            raise ParameterError(f"dof indices must lie in [0, {self.n})")
+        if not isinstance(self._factor, _QDLDLFactor):
+            f = np.zeros(self.n)
+            np.add.at(f, idx, values)
+            self._advance(self.effective_load(f))
+            return
+        self.step_split(self._zero, idx, values)
+
+    def step_split(self, base, idx, values) -> None:
+        """One step (LDL^T factorisation only) with the load ``base`` (n,) [N, N m] plus
+        ``values`` on the dof ``idx`` (repeats summed; checked by the caller), in the two parts
+        a background step uses: :func:`_ldl_history_core` (the state's effective load with
+        ``base`` and its forward solve) and :func:`_ldl_finish_core` (the few dof's load).
+        """
+        n = self.n
+        fac = self._factor
+        u_new, v_new, a_new = np.empty(n), np.empty(n), np.empty(n)
+        h, y = self._hist
+        _ldl_history_core(*self._mc, *fac._f[:3], fac._f[4], self.c, self.u, self.v, self.a,
+                          base, self._w1, self._w2, h, y)
+        _ldl_finish_core(*fac._f, fac.iperm, self.c, self.u, self.v, self.a, y, idx, values,
+                         idx.size, fac._work, u_new, v_new, a_new)
+        self._rebind(u_new, v_new, a_new)
 
     def energy(self) -> tuple[float, float]:
         """``(kinetic, strain)`` energy ``(v^T M v / 2, u^T K u / 2)`` [J]."""

@@ -26,49 +26,59 @@ import numpy as np
 import scipy.sparse as sp
 
 from .._validate import ParameterError, check_positive
-from .background import DONE, POSTED, BackgroundWorker, idle_or_exit, load_acquire, store_release
-from .solvers import Newmark, _ldl_step_core
+from .background import (ARG, DONE, POSTED, BackgroundWorker, idle_or_exit, load_acquire,
+                         store_release)
+from .solvers import Newmark, _ldl_finish_core, _ldl_history_core
 
 __all__ = ["WindowedNewmark"]
 
 
 @numba.njit(cache=True)
-def _window_load_core(base, idx, values, i0, i1, out):  # pragma: no cover - compiled
-    """``out = base`` plus ``values`` summed at the window dof ``idx - i0``; False (``out``
-    undefined) when a dof lies outside ``[i0, i1)``."""
+def _window_dof_core(idx, i0, i1, out):  # pragma: no cover - compiled
+    """``out[:m] = idx - i0`` (the window's numbering); False (``out`` undefined) when a dof
+    lies outside ``[i0, i1)``."""
     for k in range(idx.size):
         if idx[k] < i0 or idx[k] >= i1:
             return False
-    for i in range(base.size):
-        out[i] = base[i]
-    for k in range(idx.size):
-        out[idx[k] - i0] += values[k]
+        out[k] = idx[k] - i0
     return True
 
 
 @numba.njit(cache=True, nogil=True)
 def _background_step_loop(ctl, max_idle, indptr, indices, m_data, c_data, m_diag, c_diag, mirror,
-                          Lp, Li, Lx, d_inv, perm, c, st, f, w1, w2, work, u, v, a, i0):  # pragma: no cover - compiled
-    """The background worker's loop (:class:`~railexu.fem.background.BackgroundWorker`): job
-    ``k`` is one Newmark step (:func:`~railexu.fem.solvers._ldl_step_core`) from the window
-    state ``st[(k - 1) % 2]`` (rows u, v, a) to ``st[k % 2]`` with the window load ``f``, then
-    the new state written into the window ``[i0, i0 + nw)`` of the full-length ``u, v, a``."""
+                          Lp, Li, Lx, d_inv, perm, iperm, c, base, st, h, y, f_idx, f_val, w1,
+                          w2, work, u, v, a, i0):  # pragma: no cover - compiled
+    """The background worker's loop (:class:`~railexu.fem.background.BackgroundWorker`).
+
+    Job ``k`` is one Newmark step from the window state ``st[(k - 1) % 2]`` (rows u, v, a) to
+    ``st[k % 2]`` with the load ``f_val[:m]`` on the window dof ``f_idx[:m]``, ``m =
+    ctl[ARG]`` (:func:`~railexu.fem.solvers._ldl_finish_core`); the new state is written into
+    the window ``[i0, i0 + nw)`` of the full-length ``u, v, a`` and the job published. Then,
+    while the caller goes on, the next step's history (:func:`~railexu.fem.solvers.
+    _ldl_history_core`, with the constant load ``base``) is computed, so that a job costs
+    only the part that depends on its load. The first history is computed at the start.
+    """
     done = load_acquire(ctl, DONE)
-    idle = 0
     nw = st.shape[2]
+    p = done % 2
+    _ldl_history_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li, Lx, perm,
+                      c, st[p, 0], st[p, 1], st[p, 2], base, w1, w2, h, y)
+    idle = 0
     while True:
         if load_acquire(ctl, POSTED) != done:
             p = done % 2
             q = 1 - p
-            _ldl_step_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li, Lx,
-                           d_inv, perm, c, st[p, 0], st[p, 1], st[p, 2], f, w1, w2, work,
-                           st[q, 0], st[q, 1], st[q, 2])
+            m = load_acquire(ctl, ARG)
+            _ldl_finish_core(Lp, Li, Lx, d_inv, perm, iperm, c, st[p, 0], st[p, 1], st[p, 2], y,
+                             f_idx, f_val, m, work, st[q, 0], st[q, 1], st[q, 2])
             for i in range(nw):
                 u[i0 + i] = st[q, 0, i]
                 v[i0 + i] = st[q, 1, i]
                 a[i0 + i] = st[q, 2, i]
             done += 1
             store_release(ctl, DONE, done)
+            _ldl_history_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li,
+                              Lx, perm, c, st[q, 0], st[q, 1], st[q, 2], base, w1, w2, h, y)
             idle = 0
         else:
             idle += 1
@@ -79,18 +89,21 @@ def _background_step_loop(ctl, max_idle, indptr, indices, m_data, c_data, m_diag
 
 class _BackgroundStep:
     """The window integrator's steps in a background thread: its own double-buffered copy of
-    the window's state, the load buffer ``f`` and the worker."""
+    the window's state, the load buffers ``f_idx``, ``f_val`` (room for one value per window
+    dof) and the worker."""
 
-    def __init__(self, w: Newmark, u, v, a, i0: int):
+    def __init__(self, w: Newmark, base, u, v, a, i0: int):
         n = w.n
         self.st = np.empty((2, 3, n))
         self.st[0, 0], self.st[0, 1], self.st[0, 2] = w.u, w.v, w.a
-        self.f = np.empty(n)
+        self.f_idx = np.zeros(n, np.int64)
+        self.f_val = np.zeros(n)
         fac = w._factor
         self.worker = BackgroundWorker(
             _background_step_loop,
-            (*w._mc, *fac._f, w.c, self.st, self.f, np.empty(n), np.empty(n), np.empty(n),
-             u, v, a, i0), name="railexu-track-step")
+            (*w._mc, *fac._f, fac.iperm, w.c, base, self.st, np.empty(n), np.empty(n),
+             self.f_idx, self.f_val, np.empty(n), np.empty(n), np.empty(n), u, v, a, i0),
+            name="railexu-track-step")
 
     def hand_back(self, w: Newmark) -> None:
         """The final state to the window's integrator (after the worker closed)."""
@@ -283,30 +296,40 @@ class WindowedNewmark:
         values : array_like of float, loads [N, N m]
         wait : bool, False runs the step in a background thread (:mod:`railexu.fem.background`)
             and returns at once; reading ``u``, ``v``, ``a``, the next step, a window move or
-            :meth:`wait` waits for it. The step is the same compiled computation as with
-            ``wait=True``, so the results are bit-identical. Needs the LDL^T factorisation
+            :meth:`wait` waits for it. The thread computes the next step's part that does not
+            depend on its load (:func:`~railexu.fem.solvers._ldl_history_core`) ahead, so the
+            caller waits only for the load's part. Both ways run the same compiled
+            computation, so the results are bit-identical. Needs the LDL^T factorisation
             (``factor_method == "qdldl"``); with another one the step runs here.
         """
         self.wait()
         i0, i1 = self.window
-        idx = np.asarray(idx, dtype=np.int64).reshape(-1)
-        values = np.asarray(values, dtype=float).reshape(-1)
+        idx = np.ascontiguousarray(idx, dtype=np.int64).reshape(-1)
+        values = np.ascontiguousarray(values, dtype=float).reshape(-1)
         if idx.size != values.size:
             raise ParameterError(f"{idx.size} dof and {values.size} values: need one value per dof")
-        background = not wait and self._w.factor_method == "qdldl"
+        w = self._w
+        background = (not wait and w.factor_method == "qdldl" and idx.size <= i1 - i0)
         if not background:
             self.close()
         elif self._bg is None:
-            self._bg = _BackgroundStep(self._w, self._u, self._v, self._a, i0)
-        f = self._bg.f if background else np.empty(i1 - i0)
-        if not _window_load_core(self._f_couple, idx, values, i0, i1, f):
+            self._bg = _BackgroundStep(w, self._f_couple, self._u, self._v, self._a, i0)
+        loc = self._bg.f_idx if background else np.empty(idx.size, np.int64)
+        if not _window_dof_core(idx, i0, i1, loc):
             raise ParameterError(f"load outside the active window ({i0}, {i1}): move the window first")
         if not background:
-            self._w.step(f)
+            if w.factor_method == "qdldl":
+                w.step_split(self._f_couple, loc, values)
+            else:
+                f = self._f_couple.copy()
+                np.add.at(f, loc, values)
+                w.step(f)
             self._write_back()
             return
-        self._bg.worker.post()
-        w = self._w
+        bg = self._bg
+        bg.f_val[:idx.size] = values
+        bg.worker.ctl[ARG] = idx.size
+        bg.worker.post()
         w.t += w.dt
         w.n_steps += 1
         self.t = w.t
