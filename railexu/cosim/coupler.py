@@ -38,6 +38,7 @@ a vehicle of its own (no Exudyn needed).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numba
@@ -484,7 +485,8 @@ class Coupler:
             loads=loads,
             drive_force=self.drive.force_value if self.drive is not None else 0.0,
             coupler_force=vehicle.coupler_forces(),
-            finite=bool(np.all(np.isfinite(q))), vehicle=vehicle)
+            # all coordinates finite iff their sum is (an overflow needs coordinates of 1e308)
+            finite=math.isfinite(np.asarray(q, float).sum()), vehicle=vehicle)
         self.monitor(rec)
         for r in self.recorders:
             r(rec)

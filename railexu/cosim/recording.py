@@ -19,7 +19,8 @@ from ..geometry.centreline import centreline_eval
 from ..vehicle.parameters import G_ACC
 from ..vehicle.adapter import rotvec_matrix_core as _rodrigues
 
-__all__ = ["ChannelRecorder", "ProgressBar", "CompileNotice", "standard_channels_core"]
+__all__ = ["ChannelRecorder", "ProgressBar", "CompileNotice", "standard_channels_core",
+           "record_row_core"]
 
 
 @numba.njit(cache=True)
@@ -104,6 +105,39 @@ def standard_channels_core(stations, curvature, grade, cant, heading, cant_base,
             acc[row, 2] += extra2
 
 
+@numba.njit(cache=True)
+def record_row_core(row, c_ws, s_ws, y_ws, aoa, spin, c_wheel, qyx, n_active, flange, std, qtp,
+                    ytp, tg, c_acc, acc, c_cpl, cpl, c_run, t, drive, cerr):  # pragma: no cover - compiled
+    """One step's row of the channel buffer (:class:`ChannelRecorder`): ``row[c] = value``
+    for the wheelset channels (``c_ws`` rows: s, y, aoa, spin), the wheel channels
+    (``c_wheel`` rows: Q, Y, X, ncp, Nfl, and with ``std`` Q_tp, Y_tp, Tg), the car-body
+    accelerations (``c_acc``, with ``std``), the coupler forces and the run channels (time,
+    drive force, constraint error). The values in the channels' units (SI)."""
+    for i in range(c_ws.shape[1]):
+        row[c_ws[0, i]] = s_ws[i]
+        row[c_ws[1, i]] = y_ws[i]
+        row[c_ws[2, i]] = aoa[i]
+        row[c_ws[3, i]] = spin[i]
+    for k in range(c_wheel.shape[1]):
+        row[c_wheel[0, k]] = qyx[k, 0]
+        row[c_wheel[1, k]] = qyx[k, 1]
+        row[c_wheel[2, k]] = qyx[k, 2]
+        row[c_wheel[3, k]] = n_active[k]
+        row[c_wheel[4, k]] = flange[k]
+        if std:
+            row[c_wheel[5, k]] = qtp[k]
+            row[c_wheel[6, k]] = ytp[k]
+            row[c_wheel[7, k]] = tg[k]
+    if std:
+        for j in range(c_acc.size):
+            row[c_acc[j]] = acc[j // 3, j % 3]
+    for c in range(c_cpl.size):
+        row[c_cpl[c]] = cpl[c]
+    row[c_run[0]] = t
+    row[c_run[1]] = drive
+    row[c_run[2]] = cerr
+
+
 class ChannelRecorder:
     """Records the channels of :mod:`railexu.channels` from each StepRecord.
 
@@ -148,6 +182,9 @@ class ChannelRecorder:
         self._c_acc = cols([f"acc_cb_b{j}_{a}" for j in range(1, n_b + 1) for a in "xyz"])
         self._c_cpl = cols([f"coupler_force_c{c}" for c in range(1, n_c + 1)])
         self._c_run = cols(["time", "drive_force", "constraint_error"])
+        self._c_ws2 = np.array(self._c_ws, np.int64).reshape(4, n_ws)
+        self._c_wheel2 = np.array(self._c_wheel, np.int64).reshape(8, 2 * n_ws)
+        self._no_flange = np.full(2 * n_ws, np.nan)
         self._buf = np.full((4096, len(self._names)), np.nan)
         n = 2 * n_ws
         self._out = (np.empty(n), np.empty(n), np.empty(n), np.empty((n_b, 3)))
@@ -162,25 +199,19 @@ class ChannelRecorder:
         row = self._buf[self._n]
         if self._rows is not None:
             qtp, ytp, tg, acc = self._standard_channels(rec)
-            row[self._c_wheel[5]] = qtp
-            row[self._c_wheel[6]] = ytp
-            row[self._c_wheel[7]] = tg
-            row[self._c_acc] = acc.ravel()
-        c = self._c_ws
-        row[c[0]] = rec.s_ws
-        row[c[1]] = rec.y_ws
-        row[c[2]] = rec.aoa
-        row[c[3]] = rec.spin
-        c = self._c_wheel
-        row[c[0]] = rec.qyx[:, 0]
-        row[c[1]] = rec.qyx[:, 1]
-        row[c[2]] = rec.qyx[:, 2]
-        row[c[3]] = rec.n_active
-        row[c[4]] = rec.flange_force
-        row[self._c_cpl] = rec.coupler_force
-        row[self._c_run] = (rec.t, rec.drive_force,
-                            rec.vehicle.constraint_error(rec.ws_pos, rec.ws_rot)
-                            if rec.vehicle is not None else 0.0)
+            std = 1
+        else:
+            qtp, ytp, tg, acc = self._out
+            std = 0
+        cerr = (rec.vehicle.constraint_error(rec.ws_pos, rec.ws_rot)
+                if rec.vehicle is not None else 0.0)
+        flange = rec.flange_force
+        if flange is None:
+            flange = self._no_flange
+        record_row_core(row, self._c_ws2, rec.s_ws, rec.y_ws, rec.aoa, rec.spin, self._c_wheel2,
+                        rec.qyx, rec.n_active, flange, std, qtp, ytp, tg, self._c_acc,
+                        acc, self._c_cpl, rec.coupler_force, self._c_run, rec.t,
+                        rec.drive_force, cerr)
         self._n += 1
 
     def append(self, name: str, value: float) -> None:

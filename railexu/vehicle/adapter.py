@@ -241,6 +241,10 @@ class ExudynVehicleAdapter:
         self.ws_vel = np.zeros((n, 3))
         self.ws_omega = np.zeros((n, 3))
         self.cb_idx = np.asarray(m.all_coord_index["carbody"], np.int64)
+        self._cb_j6 = self.cb_idx[:, None] + np.arange(6)[None, :]
+        self._cb_j3 = np.ascontiguousarray(self._cb_j6[:, 3:6])
+        self._spin_idx = self.idx + 4
+        self._accepted = None   # (q, q_t) of the step being accepted, during PostNewton
         self.cb_ref = np.array([m.mbs.GetNode(nd)["referenceCoordinates"]
                                 for nd in m.nodes["carbody"]], float)
         self._ab_idx = m.all_coord_index["axlebox"].astype(np.int64)
@@ -281,7 +285,11 @@ class ExudynVehicleAdapter:
         t0 = time.perf_counter()
         q = self._sd.GetODE2Coordinates()
         qt = self._sd.GetODE2Coordinates_t()
-        self.coupler.on_accept(self, t, q, qt)
+        self._accepted = (q, qt)    # the recorders' reads of the accepted state
+        try:
+            self.coupler.on_accept(self, t, q, qt)
+        finally:
+            self._accepted = None
         self.callback_time += time.perf_counter() - t0
         return [0.0, -1.0]
 
@@ -368,17 +376,17 @@ class ExudynVehicleAdapter:
 
     def spin(self, qt) -> np.ndarray:
         """Body-fixed spin rates of the wheelsets (m,) [rad/s]."""
-        return qt[self.idx + 4]
+        return qt[self._spin_idx]
 
     # ------------------------------------------------------------------ for the recorders
     def carbody_states(self):
         """``(cb_ref (c,6), q (c,6), omega_body (c,3), qtt (c,6))`` of the car bodies."""
         sd = self._sd
-        q = sd.GetODE2Coordinates()
-        qt = sd.GetODE2Coordinates_t()
+        q, qt = self._accepted if self._accepted is not None else (sd.GetODE2Coordinates(),
+                                                                   sd.GetODE2Coordinates_t())
         qtt = sd.GetODE2Coordinates_tt()
-        j6 = self.cb_idx[:, None] + np.arange(6)[None, :]
-        return self.cb_ref, q[j6], qt[j6[:, 3:6]], qtt[j6]
+        j6 = self._cb_j6
+        return self.cb_ref, q[j6], qt[self._cb_j3], qtt[j6]
 
     def bogie_points(self):
         """``(x (b,) [m], car body (b,) int)``: the longitudinal position of each bogie centre
@@ -388,8 +396,9 @@ class ExudynVehicleAdapter:
 
     def constraint_error(self, ws_pos, ws_rot) -> float:
         """Largest position error of the wheelset-axlebox joints [m] (from the node states)."""
-        return joint_error_core(self._sd.GetODE2Coordinates(), self._ab_idx, self._ab_ref3,
-                                self._ab_ws, self._ab_arm, ws_pos, ws_rot)
+        q = self._accepted[0] if self._accepted is not None else self._sd.GetODE2Coordinates()
+        return joint_error_core(q, self._ab_idx, self._ab_ref3, self._ab_ws, self._ab_arm,
+                                ws_pos, ws_rot)
 
     def coupler_forces(self) -> np.ndarray:
         """Tension of the couplers between coaches (n_coaches - 1,) [N], + pulling."""
