@@ -20,6 +20,9 @@ the tree, one after the other, and reports per accepted step:
   sections, the compiled contact, load writes) [us], and ``us_contact_core`` the part spent
   in the contact adapter's compiled call;
 * ``us_track``: the track's step (``FlexibleRails.advance``; old: ``on_step_accepted``) [us];
+  with the step in a background thread (``run.track_step = "background"``) that is the
+  vehicle's thread posting it, and ``us_track_wait`` the time that thread waited for it to
+  finish (within the evaluations' rail sections; ``summary.json`` ``track_wait_seconds``);
 * ``us_record``: recording of the channels (``ChannelRecorder``; old: ``_record``) [us];
 * ``us_callbacks``: all user-function time (PreNewtonResidual, PostNewton, PreStep) [us];
 * ``solve_seconds``, ``us_solve_step``: Exudyn's ``SolveDynamic`` of the run [s, us/step];
@@ -141,6 +144,7 @@ def worker(case_path: str, overrides: dict, out_json: str, out_dir: str | None =
         "us_contact_core": acc["core"] / max(1, int(acc["n_core"])) * 1e6,
         "us_contact_per_step": acc["eval"] / n * 1e6,
         "us_track": acc["track"] / n * 1e6, "us_record": acc["record"] / n * 1e6,
+        "us_track_wait": float(s.get("track_wait_seconds", 0.0)) / n * 1e6,
         "solve_seconds": solve, "us_solve_step": solve / n * 1e6,
         "us_callbacks": cb / n * 1e6, "us_exudyn": (solve - cb) / n * 1e6,
         "n_contact_evaluations": s.get("n_contact_evaluations"),
@@ -181,7 +185,9 @@ ROWS = (("dynamic_seconds", "dynamic analysis [s]", "{:.2f}"), ("steps", "steps"
         ("us_per_eval", "per evaluation of all wheels [us]", "{:.1f}"),
         ("us_contact_core", "  of it the contact core [us]", "{:.1f}"),
         ("us_contact_per_step", "contact per step [us]", "{:.0f}"),
-        ("us_track", "track step [us]", "{:.0f}"), ("us_record", "recording [us]", "{:.0f}"),
+        ("us_track", "track step [us]", "{:.0f}"),
+        ("us_track_wait", "  of it waited for [us]", "{:.1f}"),
+        ("us_record", "recording [us]", "{:.0f}"),
         ("solve_seconds", "SolveDynamic [s]", "{:.2f}"),
         ("us_solve_step", "SolveDynamic per step [us]", "{:.0f}"),
         ("us_callbacks", "all callbacks [us]", "{:.0f}"), ("us_exudyn", "Exudyn [us]", "{:.0f}"))
