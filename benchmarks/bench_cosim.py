@@ -186,7 +186,7 @@ ROWS = (("dynamic_seconds", "dynamic analysis [s]", "{:.2f}"), ("steps", "steps"
         ("us_contact_core", "  of it the contact core [us]", "{:.1f}"),
         ("us_contact_per_step", "contact per step [us]", "{:.0f}"),
         ("us_track", "track step [us]", "{:.0f}"),
-        ("us_track_wait", "  of it waited for [us]", "{:.1f}"),
+        ("us_track_wait", "  track wait (in evaluations) [us]", "{:.1f}"),
         ("us_record", "recording [us]", "{:.0f}"),
         ("solve_seconds", "SolveDynamic [s]", "{:.2f}"),
         ("us_solve_step", "SolveDynamic per step [us]", "{:.0f}"),
