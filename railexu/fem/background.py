@@ -124,6 +124,11 @@ def _post(ctl, seq):  # pragma: no cover - compiled
     store_release(ctl, POSTED, seq)
 
 
+@numba.njit(cache=True)
+def _done(ctl):  # pragma: no cover - compiled
+    return load_acquire(ctl, DONE)
+
+
 @numba.njit(cache=True, nogil=True)
 def _wait(ctl, seq, max_spin):  # pragma: no cover - compiled
     k = 0
@@ -172,8 +177,9 @@ class BackgroundWorker:
 
     @property
     def busy(self) -> bool:
-        """True while a posted job has not finished."""
-        return int(self.ctl[DONE]) < self.posted
+        """True while a posted job has not finished (an acquire load: once False, the job's
+        writes are visible to the caller)."""
+        return _done(self.ctl) < self.posted
 
     def post(self) -> None:
         """Post the next job (the caller has written its inputs)."""
