@@ -601,9 +601,6 @@ class Newmark:
             f = np.ascontiguousarray(f_next, dtype=float)
             if f.shape != (self.n,):
                 raise ParameterError(f"f_next shape {f.shape} is invalid: must be ({self.n},)")
-        if not isinstance(self._factor, _QDLDLFactor):
-            self._advance(self.effective_load(f))
-            return
         self.step_split(f, _NO_DOF, _NO_VALUE)
 
     def step_sparse(self, idx, values) -> None:
@@ -620,21 +617,22 @@ class Newmark:
             raise ParameterError(f"{idx.size} dof and {values.size} values: need one value per dof")
         if idx.size and (idx.min() < 0 or idx.max() >= self.n):
             raise ParameterError(f"dof indices must lie in [0, {self.n})")
-        if not isinstance(self._factor, _QDLDLFactor):
-            f = np.zeros(self.n)
-            np.add.at(f, idx, values)
-            self._advance(self.effective_load(f))
-            return
         self.step_split(self._zero, idx, values)
 
     def step_split(self, base, idx, values) -> None:
-        """One step (LDL^T factorisation only) with the load ``base`` (n,) [N, N m] plus
-        ``values`` on the dof ``idx`` (repeats summed; checked by the caller), in the two parts
+        """One step with the load ``base`` (n,) [N, N m] plus ``values`` on the dof ``idx``
+        (repeats summed; checked by the caller). With the LDL^T factorisation in the two parts
         a background step uses: :func:`_ldl_history_core` (the state's effective load with
-        ``base`` and its forward solve) and :func:`_ldl_finish_core` (the few dof's load).
+        ``base`` and its forward solve) and :func:`_ldl_finish_core` (the few dof's load);
+        with another factorisation the load is summed into a full vector and solved.
         """
         n = self.n
         fac = self._factor
+        if not isinstance(fac, _QDLDLFactor):
+            f = np.array(base, dtype=float)
+            np.add.at(f, idx, values)
+            self._advance(self.effective_load(f))
+            return
         u_new, v_new, a_new = np.empty(n), np.empty(n), np.empty(n)
         h, y = self._hist
         _ldl_history_core(*self._mc, *fac._f[:3], fac._f[4], self.c, self.u, self.v, self.a,

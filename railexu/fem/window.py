@@ -318,12 +318,7 @@ class WindowedNewmark:
         if not _window_dof_core(idx, i0, i1, loc):
             raise ParameterError(f"load outside the active window ({i0}, {i1}): move the window first")
         if not background:
-            if w.factor_method == "qdldl":
-                w.step_split(self._f_couple, loc, values)
-            else:
-                f = self._f_couple.copy()
-                np.add.at(f, loc, values)
-                w.step(f)
+            w.step_split(self._f_couple, loc, values)
             self._write_back()
             return
         bg = self._bg
