@@ -176,14 +176,15 @@ class ChannelRecorder:
             return np.array([col[nm] for nm in names], np.int64)
 
         ws = range(1, n_ws + 1)
-        self._c_ws = [cols([f"{c}_ws{i}" for i in ws]) for c in ("s", "y", "aoa", "spin")]
-        self._c_wheel = [cols([f"{c}_ws{i}_{sd}" for i in ws for sd in SIDES])
-                         for c in ("Q", "Y", "X", "ncp", "Nfl", "Q_tp", "Y_tp", "Tg")]
+        # rows: the channels of record_row_core, columns: the wheelsets / wheels
+        self._c_ws = np.array([cols([f"{c}_ws{i}" for i in ws])
+                               for c in ("s", "y", "aoa", "spin")], np.int64).reshape(4, n_ws)
+        self._c_wheel = np.array([cols([f"{c}_ws{i}_{sd}" for i in ws for sd in SIDES])
+                                  for c in ("Q", "Y", "X", "ncp", "Nfl", "Q_tp", "Y_tp", "Tg")],
+                                 np.int64).reshape(8, 2 * n_ws)
         self._c_acc = cols([f"acc_cb_b{j}_{a}" for j in range(1, n_b + 1) for a in "xyz"])
         self._c_cpl = cols([f"coupler_force_c{c}" for c in range(1, n_c + 1)])
         self._c_run = cols(["time", "drive_force", "constraint_error"])
-        self._c_ws2 = np.array(self._c_ws, np.int64).reshape(4, n_ws)
-        self._c_wheel2 = np.array(self._c_wheel, np.int64).reshape(8, 2 * n_ws)
         self._no_flange = np.full(2 * n_ws, np.nan)
         self._buf = np.full((4096, len(self._names)), np.nan)
         n = 2 * n_ws
@@ -208,7 +209,7 @@ class ChannelRecorder:
         flange = rec.flange_force
         if flange is None:
             flange = self._no_flange
-        record_row_core(row, self._c_ws2, rec.s_ws, rec.y_ws, rec.aoa, rec.spin, self._c_wheel2,
+        record_row_core(row, self._c_ws, rec.s_ws, rec.y_ws, rec.aoa, rec.spin, self._c_wheel,
                         rec.qyx, rec.n_active, flange, std, qtp, ytp, tg, self._c_acc,
                         acc, self._c_cpl, rec.coupler_force, self._c_run, rec.t,
                         rec.drive_force, cerr)
