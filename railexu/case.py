@@ -184,6 +184,9 @@ RAIL_PREDICTORS = ("none", "secant")
 #: where the flexible track's step runs: in a background thread while the vehicle starts its
 #: next step, or in place (bit-identical results)
 TRACK_STEPS = ("background", "inline")
+#: which threads evaluate the wheels' contact: shared with the flexible track's background
+#: thread between its steps, or the vehicle's thread alone (bit-identical results)
+CONTACT_THREADS = ("shared", "vehicle")
 #: the initial state of a run that starts early in a transition (``run.transition_start``)
 TRANSITION_STARTS = ("linear", "lead_in")
 #: the iterate reuse (:class:`railexu.cosim.coupler.IterateReuse`): default and largest
@@ -217,6 +220,13 @@ class RunSpec:
                          "(a thread of its own, while the vehicle starts its next step; it "
                          "takes a second core) or 'inline' (in the vehicle's thread); the "
                          "results are bit-identical", "-", choices=TRACK_STEPS)
+    contact_threads: str = _f("shared", "which threads evaluate the wheels' contact: 'shared' "
+                              "(the wheels of each evaluation split between the vehicle's "
+                              "thread and the flexible track's background thread, which is idle "
+                              "between its steps; with run.track_step = 'inline' or on rigid "
+                              "rails there is no such thread and the vehicle's thread evaluates "
+                              "them all) or 'vehicle' (the vehicle's thread alone); the results "
+                              "are bit-identical", "-", choices=CONTACT_THREADS)
     transition_start: str = _f("linear", "initial state of a run whose start is early in a "
                                "transition (the curvature under the wheelsets varying by more "
                                "than 30 %): 'linear' the linear sprung-body estimate, wheelsets "
@@ -251,6 +261,7 @@ class RunSpec:
         check_choice("run.contact_scan", self.contact_scan, CONTACT_SCANS)
         check_choice("run.rail_predictor", self.rail_predictor, RAIL_PREDICTORS)
         check_choice("run.track_step", self.track_step, TRACK_STEPS)
+        check_choice("run.contact_threads", self.contact_threads, CONTACT_THREADS)
         check_choice("run.transition_start", self.transition_start, TRANSITION_STARTS)
         check_range("run.reuse_dx", self.reuse_dx, 0.0, REUSE_DX_MAX, "m")
         check_range("run.reuse_dv", self.reuse_dv, 0.0, REUSE_DV_MAX, "m/s")

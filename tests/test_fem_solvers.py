@@ -12,7 +12,8 @@ from railexu._validate import ParameterError
 from railexu.fem.assembly import DofMap, assemble, bandwidth, rcm_permutation
 from _track_like import track_like_matrices
 from railexu.fem.solvers import (TimeIntegrator, Newmark, _FACTORISERS, _factorise, modal,
-                                 static_solve)
+                                 static_solve, _ldl_backward_core, _ldl_history_part,
+                                 _QDLDLFactor)
 
 
 # ----------------------------------------------------------------------------
@@ -330,6 +331,44 @@ def test_newmark_step_sparse_equals_step():
     # the load enters the two ways at different places of the solve (linearity): round-off
     np.testing.assert_allclose(a.u, b.u, rtol=1e-12, atol=1e-12 * np.abs(a.u).max())
     np.testing.assert_allclose(a.v, b.v, rtol=1e-12, atol=1e-12 * np.abs(a.v).max())
+
+
+def test_history_in_parts_equals_the_whole():
+    """The step's history cut into parts (a background thread serves other jobs between
+    them) runs the same operations in the same order: bit for bit the history of one part
+    per pass; and its solve against numpy's dense solve of the effective load."""
+    M, C, K, _ = track_like_matrices(6)
+    n = K.shape[0]
+    nm = Newmark(M, C, K, 1e-4)
+    assert isinstance(nm._factor, _QDLDLFactor)
+    rng = np.random.default_rng(4)
+    u, v, a, base = (rng.normal(size=n) for _ in range(4))
+    fac = nm._factor
+    out = {}
+    for chunks in (1, 3, 24, n + 5):       # more chunks than rows: empty chunks
+        h, y, w1, w2 = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
+        k, parts = 0, 0
+        while k >= 0:
+            k = _ldl_history_part(*nm._mc, *fac._f[:3], fac._f[4], nm.c, u, v, a, base, w1, w2,
+                                  h, y, k, chunks)
+            parts += 1
+        assert parts == 2 * chunks + 2
+        out[chunks] = (h, y)
+    for chunks, (h, y) in out.items():
+        assert h.tobytes() == out[1][0].tobytes() and y.tobytes() == out[1][1].tobytes(), chunks
+    c = nm.c
+    Md, Cd = M.toarray(), C.toarray()
+    h_ref = base + Md @ (c[0] * u + c[2] * v + c[3] * a) + Cd @ (c[1] * u + c[4] * v + c[5] * a)
+    np.testing.assert_allclose(out[24][0], h_ref, rtol=1e-11, atol=1e-11 * np.abs(h_ref).max())
+    # the forward solve made y: the rest of the solve (D^-1, backward) gives K_eff^-1 h
+    y = out[24][1].copy()
+    u_new = np.empty(n)
+    Lp, Li, Lx, d_inv, perm = fac._f[:5]
+    _ldl_backward_core(Lp, Li, Lx, d_inv, y)
+    u_new[perm] = y
+    K_eff = (K + c[0] * M + c[1] * C).toarray()
+    np.testing.assert_allclose(u_new, np.linalg.solve(K_eff, h_ref), rtol=1e-9,
+                               atol=1e-9 * np.abs(u_new).max())
 
 
 @pytest.mark.parametrize("gamma, beta, symmetric", [(0.5, 0.25, True), (0.6, 0.3025, True),

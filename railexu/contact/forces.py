@@ -105,7 +105,8 @@ __all__ = [
     "O_FX", "O_FY", "O_F", "O_P", "O_X", "O_Y", "O_Q", "O_MU", "O_K", "O_C11", "O_C22",
     "O_C23", "O_FLAGS", "O_NORMAL", "O_V",
     "FLAG_KALKER_CLIPPED", "FLAG_LOW_SPEED", "FLAG_HERTZ_FAILED", "FLAG_CURVATURE_LIMITED",
-    "evaluate_wheel_core", "evaluate_wheels_core", "flange_normal_force", "scan_mode",
+    "evaluate_wheel_core", "evaluate_wheels_core", "evaluate_wheel_of_core", "flange_normal_force",
+    "scan_mode",
     "MODE_SCAN", "MODE_LOCAL", "MODE_AUTO", "RESCAN_FRACTION", "RESCAN_MAX_STEPS",
     "RESCAN_PROFILE_LEVER", "SCAN_N",
 ]
@@ -683,20 +684,40 @@ def evaluate_wheels_core(pair_idx, side_sign, e0, r0, crown_height, n_scan,
     """
     total = 0
     for w in range(pair_idx.shape[0]):
-        p = pair_idx[w]
-        mf = nFK[p]
-        mt = nTK[p]
-        mr = nRK[p]
-        ms = nRS[p]
-        total += evaluate_wheel_core(FK[p, :mf], FC[p, :mf - 1], TK[p, :mt], TC[p, :mt - 1],
-                                     RK[p, :mr], RC[p, :mr - 1], RS[p, :ms], side_sign[w],
-                                     e0[w], r0[w], crown_height[w], n_scan[w],
-                                     ws_pos[w], ws_rot[w], ws_vel[w], ws_omega[w],
-                                     rail_pos[w], rail_frame[w], rail_vel[w], rail_omega[w],
-                                     state[w], par, ktab, min_ratio, ctl, scan[w], det[w], recs[w],
-                                     out_reg[w], out_wheel[w])
+        total += evaluate_wheel_of_core(w, pair_idx, side_sign, e0, r0, crown_height, n_scan,
+                                        FK, nFK, FC, TK, nTK, TC, RK, nRK, RC, RS, nRS,
+                                        ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame,
+                                        rail_vel, rail_omega, state, par, ktab, min_ratio, ctl,
+                                        scan, det, recs, out_reg, out_wheel)
     return total
 
+
+@numba.njit(cache=True)
+def evaluate_wheel_of_core(w, pair_idx, side_sign, e0, r0, crown_height, n_scan,
+                           FK, nFK, FC, TK, nTK, TC, RK, nRK, RC, RS, nRS,
+                           ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame, rail_vel,
+                           rail_omega, state, par, ktab, min_ratio, ctl, scan, det, recs, out_reg,
+                           out_wheel):
+    """Wheel ``w`` of :func:`evaluate_wheels_core` (the same arguments after ``w``): it reads
+    and writes only the wheel's rows ``[w]`` of the per-wheel arrays, so that threads may
+    evaluate different wheels of one batch at the same time.
+
+    Returns
+    -------
+    int, number of loaded contact points of the wheel
+    """
+    p = pair_idx[w]
+    mf = nFK[p]
+    mt = nTK[p]
+    mr = nRK[p]
+    ms = nRS[p]
+    return evaluate_wheel_core(FK[p, :mf], FC[p, :mf - 1], TK[p, :mt], TC[p, :mt - 1],
+                               RK[p, :mr], RC[p, :mr - 1], RS[p, :ms], side_sign[w],
+                               e0[w], r0[w], crown_height[w], n_scan[w],
+                               ws_pos[w], ws_rot[w], ws_vel[w], ws_omega[w],
+                               rail_pos[w], rail_frame[w], rail_vel[w], rail_omega[w],
+                               state[w], par, ktab, min_ratio, ctl, scan[w], det[w], recs[w],
+                               out_reg[w], out_wheel[w])
 
 
 # ----------------------------------------------------------------------------

@@ -10,6 +10,7 @@
   :mod:`~railexu.cosim.recording` (channels, progress), :mod:`~railexu.cosim.monitor`
   (instability), :mod:`~railexu.cosim.frames` (visualisation frames);
 * :mod:`~railexu.cosim.flexible`: the FE track as a RailProvider;
+  :mod:`~railexu.cosim.shared`: the wheels' contact shared with its background thread;
 * :mod:`~railexu.cosim.runner`: ``run_vehicle`` / ``make_vehicle``;
   :mod:`~railexu.cosim.run`: ``run_case``.
 """

@@ -108,6 +108,7 @@ class FlexibleRails:
         self.predictor = predictor
         self._seen = (self._u, self._v)   # the rail state the vehicle sees
         self._u_prev = self._u
+        self._share: tuple = (None, ())
 
     # ---------------------------------------------------------------- state
     @property
@@ -133,6 +134,26 @@ class FlexibleRails:
         if self.predictor != "none":
             self._extrapolate(moved)
         self.track_seconds += time.perf_counter() - t0
+
+    def share_worker(self, loop=None, extra: tuple = ()) -> None:
+        """Let the background thread serve other jobs between the track's steps
+        (:meth:`railexu.fem.WindowedNewmark.share_worker`; kept for the windows of later
+        :meth:`static_equilibrium` calls).
+
+        Parameters
+        ----------
+        loop : numba dispatcher or None, the worker loop ``loop(ctl, max_idle, track, *extra)``
+        extra : tuple, its further arguments
+        """
+        self._share = (loop, tuple(extra))
+        if self.integ is not None:
+            self._sync()
+            self.integ.share_worker(*self._share)
+
+    @property
+    def worker_alive(self) -> bool:
+        """True while a background thread runs the track's steps."""
+        return self.integ is not None and self.integ.worker_alive
 
     def close(self) -> None:
         """Finish the last track step and stop the background thread (if any)."""
@@ -182,6 +203,7 @@ class FlexibleRails:
         lo, hi = self._window_for(s.min(), s.max())
         self.integ = WindowedNewmark(self.track.M, self.track.C, self.track.K, self.dt,
                                      self._dof_range(lo, hi))
+        self.integ.share_worker(*self._share)
         self.integ.initialise(self._u, self._v, f)
         self._win_s = (lo, hi)
         self._u, self._v = self.integ.u, self.integ.v

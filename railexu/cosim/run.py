@@ -39,6 +39,7 @@ from .flexible import FlexibleRails
 from .coupler import IterateReuse
 from .monitor import InstabilityLimits, SimulationError
 from .runner import run_vehicle, static_drop, train_layout
+from .shared import SharedWheelContact
 from . import frames as _frames
 
 __all__ = ["build_geometry", "build_track", "build_vehicle_parameters", "build_train",
@@ -232,6 +233,10 @@ def run_case(case: Case | str | Path, out_dir: str | Path | None = None, progres
     else:
         rails = RigidRails(geometry)
     flexible = rails if track is not None else None
+    contact_shared = None
+    if flexible is not None and flexible.background and case.run.contact_threads == "shared":
+        # the background thread evaluates a part of the wheels between the track's steps
+        contact = contact_shared = SharedWheelContact.sharing(contact, flexible)
     rails, contact, irr_hooks = apply_irregularities(case, geometry, rails, contact)
     summary = {
         "case": case.name, "rail_model": case.track.rail_model if track is not None else "rigid",
@@ -292,6 +297,11 @@ def run_case(case: Case | str | Path, out_dir: str | Path | None = None, progres
         summary["track_factorisation"] = flexible.integ.factor_method
         summary["track_step"] = case.run.track_step
         summary["track_wait_seconds"] = float(flexible.integ.wait_seconds)
+        summary["contact_threads"] = case.run.contact_threads
+        # the share of the wheels' contact evaluations the background thread took
+        summary["contact_background_share"] = (
+            1.0 - contact_shared.n_wheels_here / contact_shared.n_wheels_total
+            if contact_shared is not None and contact_shared.n_wheels_total else 0.0)
     summary["standards"] = standard_outputs(channels, summary)
     results = Results(channels, summary)
     if out is not None:

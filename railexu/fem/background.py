@@ -38,7 +38,7 @@ from llvmlite import ir
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
-__all__ = ["load_acquire", "store_release", "cpu_relax", "idle_or_exit", "BackgroundWorker", "CTL_SIZE",
+__all__ = ["load_acquire", "store_release", "fetch_add", "compare_exchange", "cpu_relax", "idle_or_exit", "BackgroundWorker", "CTL_SIZE",
            "POSTED", "DONE", "EXIT", "ARG", "MAX_IDLE"]
 
 #: indices into the control array
@@ -83,6 +83,45 @@ def store_release(typingctx, arr, idx, val):
         v = context.cast(builder, args[2], signature.args[2], types.int64)
         builder.store_atomic(v, ptr, "release", 8)
         return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@intrinsic
+def fetch_add(typingctx, arr, idx, val):
+    """``arr[idx] += val`` as one atomic read-modify-write with acquire-release ordering
+    (``arr``: int64 array); returns the value before the addition."""
+    if not (isinstance(arr, types.Array) and arr.dtype == types.int64
+            and isinstance(idx, types.Integer) and isinstance(val, types.Integer)):
+        return None
+    sig = types.int64(arr, idx, val)
+
+    def codegen(context, builder, signature, args):
+        ptr = _item_pointer(context, builder, signature.args[0], args[0], args[1])
+        v = context.cast(builder, args[2], signature.args[2], types.int64)
+        return builder.atomic_rmw("add", ptr, v, "acq_rel")
+
+    return sig, codegen
+
+
+@intrinsic
+def compare_exchange(typingctx, arr, idx, expected, new):
+    """Atomically: if ``arr[idx] == expected``, set it to ``new`` and return True, else
+    return False (acquire-release ordering on success, acquire on failure; ``arr``: int64
+    array). A thread that claims work items by advancing a shared counter with it never
+    claims an item twice."""
+    if not (isinstance(arr, types.Array) and arr.dtype == types.int64
+            and isinstance(idx, types.Integer) and isinstance(expected, types.Integer)
+            and isinstance(new, types.Integer)):
+        return None
+    sig = types.boolean(arr, idx, expected, new)
+
+    def codegen(context, builder, signature, args):
+        ptr = _item_pointer(context, builder, signature.args[0], args[0], args[1])
+        e = context.cast(builder, args[2], signature.args[2], types.int64)
+        n = context.cast(builder, args[3], signature.args[3], types.int64)
+        res = builder.cmpxchg(ptr, e, n, "acq_rel", "acquire")
+        return builder.extract_value(res, 1)
 
     return sig, codegen
 
@@ -180,6 +219,11 @@ class BackgroundWorker:
         """True while a posted job has not finished (an acquire load: once False, the job's
         writes are visible to the caller)."""
         return _done(self.ctl) < self.posted
+
+    @property
+    def alive(self) -> bool:
+        """True while the worker's thread runs (False once it ended, closed or failed)."""
+        return self._thread.is_alive()
 
     def post(self) -> None:
         """Post the next job (the caller has written its inputs)."""

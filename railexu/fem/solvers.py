@@ -75,7 +75,14 @@ def _ldl_forward_core(Lp, Li, Lx, work, skip_zeros):  # pragma: no cover - compi
     ``Lp, Li, Lx``, unsigned indices: no wrap-around tests in the loops). With ``skip_zeros``
     the columns whose entry is zero are skipped (exact: they add nothing), so a right-hand
     side on a few dof costs the columns it reaches in the elimination tree only."""
-    for i in range(work.size):
+    _ldl_forward_columns(Lp, Li, Lx, work, skip_zeros, 0, work.size)
+
+
+@numba.njit(cache=True, fastmath={"reassoc", "contract"})
+def _ldl_forward_columns(Lp, Li, Lx, work, skip_zeros, j0, j1):  # pragma: no cover - compiled
+    """The columns ``[j0, j1)`` of :func:`_ldl_forward_core` (the solve is these calls over
+    consecutive ranges, in order)."""
+    for i in range(j0, j1):
         wi = work[i]
         if skip_zeros and wi == 0.0:
             continue
@@ -301,12 +308,28 @@ def _effective_load_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror
     ``M`` and ``C`` and each entry also stands for its mirror image (half the entries read,
     :func:`_effective_load_pattern`). ``w1``, ``w2``: working arrays (n,).
     """
-    for i in range(u.size):
+    _effective_load_start(m_diag, c_diag, u, v, a, c, base, w1, w2, out, 0, u.size)
+    _effective_load_rows(indptr, indices, m_data, c_data, mirror, w1, w2, out, 0, u.size)
+
+
+@numba.njit(cache=True)
+def _effective_load_start(m_diag, c_diag, u, v, a, c, base, w1, w2, out, i0,
+                          i1):  # pragma: no cover - compiled
+    """The rows ``[i0, i1)`` of the diagonal part of :func:`_effective_load_core` (and its
+    working arrays); the whole of it precedes :func:`_effective_load_rows`."""
+    for i in range(i0, i1):
         w1[i] = c[0] * u[i] + c[2] * v[i] + c[3] * a[i]
         w2[i] = c[1] * u[i] + c[4] * v[i] + c[5] * a[i]
         out[i] = base[i] + m_diag[i] * w1[i] + c_diag[i] * w2[i]
+
+
+@numba.njit(cache=True)
+def _effective_load_rows(indptr, indices, m_data, c_data, mirror, w1, w2, out, i0,
+                         i1):  # pragma: no cover - compiled
+    """The rows ``[i0, i1)`` of the off-diagonal part of :func:`_effective_load_core` (the
+    whole is these calls over consecutive ranges, in order)."""
     if mirror:
-        for i in range(u.size):
+        for i in range(i0, i1):
             acc = 0.0
             x1 = w1[i]
             x2 = w2[i]
@@ -318,7 +341,7 @@ def _effective_load_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror
                 out[j] += mk * x1 + ck * x2
             out[i] += acc
     else:
-        for i in range(u.size):
+        for i in range(i0, i1):
             acc = 0.0
             for k in range(indptr[i], indptr[i + 1]):
                 j = indices[k]
@@ -382,11 +405,35 @@ def _ldl_history_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, L
     load: the effective load of the state ``(u, v, a)`` and the constant load ``base``,
     ``h = base + M (c0 u + c2 v + c3 a) + C (c1 u + c4 v + c5 a)``
     (:func:`_effective_load_core`), and its forward solve ``y = (I + L)^-1 P h``."""
-    _effective_load_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, u, v, a, c,
-                         base, w1, w2, h)
-    for i in range(h.size):
-        y[i] = h[perm[i]]
-    _ldl_forward_core(Lp, Li, Lx, y, False)
+    k = 0
+    while k >= 0:
+        k = _ldl_history_part(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li,
+                              Lx, perm, c, u, v, a, base, w1, w2, h, y, k, 1)
+
+
+@numba.njit(cache=True)
+def _ldl_history_part(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li, Lx, perm,
+                      c, u, v, a, base, w1, w2, h, y, k, n_chunks):  # pragma: no cover - compiled
+    """Part ``k`` of :func:`_ldl_history_core` cut into ``2 n_chunks + 2`` parts run in order
+    (a background thread may serve other jobs between them): ``k = 0`` the diagonal part of
+    the effective load, ``1 .. n_chunks`` chunks of its rows, ``n_chunks + 1`` the
+    permutation, then ``n_chunks`` chunks of the forward solve. Returns the next part, -1
+    after the last; the same operations in the same order as the whole."""
+    n = h.size
+    if k == 0:
+        _effective_load_start(m_diag, c_diag, u, v, a, c, base, w1, w2, h, 0, n)
+    elif k <= n_chunks:
+        _effective_load_rows(indptr, indices, m_data, c_data, mirror, w1, w2, h,
+                             (k - 1) * n // n_chunks, k * n // n_chunks)
+    elif k == n_chunks + 1:
+        for i in range(n):
+            y[i] = h[perm[i]]
+    else:
+        j = k - n_chunks - 2
+        _ldl_forward_columns(Lp, Li, Lx, y, False, j * n // n_chunks, (j + 1) * n // n_chunks)
+        if j == n_chunks - 1:
+            return -1
+    return k + 1
 
 
 @numba.njit(cache=True, nogil=True)

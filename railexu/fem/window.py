@@ -28,9 +28,10 @@ import scipy.sparse as sp
 from .._validate import ParameterError, check_positive
 from .background import (ARG, DONE, POSTED, BackgroundWorker, idle_or_exit, load_acquire,
                          store_release)
-from .solvers import Newmark, _ldl_finish_core, _ldl_history_core
+from .solvers import Newmark, _ldl_finish_core, _ldl_history_part
 
-__all__ = ["WindowedNewmark"]
+__all__ = ["WindowedNewmark", "track_history_part", "track_history_job", "track_finish_job",
+           "serve_track_step"]
 
 
 @numba.njit(cache=True)
@@ -44,41 +45,76 @@ def _window_dof_core(idx, i0, i1, out):  # pragma: no cover - compiled
     return True
 
 
-@numba.njit(cache=True, nogil=True)
-def _background_step_loop(ctl, max_idle, indptr, indices, m_data, c_data, m_diag, c_diag, mirror,
-                          Lp, Li, Lx, d_inv, perm, iperm, c, base, st, h, y, f_idx, f_val, w1,
-                          w2, work, u, v, a, i0):  # pragma: no cover - compiled
-    """The background worker's loop (:class:`~railexu.fem.background.BackgroundWorker`).
+@numba.njit(cache=True)
+def track_history_part(track, p, k, n_chunks):  # pragma: no cover - compiled
+    """Part ``k`` of the part of the next track step known before its load, from the window
+    state ``st[p]``: :func:`~railexu.fem.solvers._ldl_history_part` (with the constant load
+    ``base``), cut into ``2 n_chunks + 2`` parts run in order from ``k = 0``; returns the next
+    part, -1 after the last. ``track`` is the tuple of the window's arrays that a worker loop
+    receives (:meth:`WindowedNewmark.share_worker`)."""
+    (indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li, Lx, d_inv, perm, iperm,
+     c, base, st, h, y, f_idx, f_val, w1, w2, work, u, v, a, i0) = track
+    return _ldl_history_part(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li,
+                             Lx, perm, c, st[p, 0], st[p, 1], st[p, 2], base, w1, w2, h, y, k,
+                             n_chunks)
 
-    Job ``k`` is one Newmark step from the window state ``st[(k - 1) % 2]`` (rows u, v, a) to
-    ``st[k % 2]`` with the load ``f_val[:m]`` on the window dof ``f_idx[:m]``, ``m =
-    ctl[ARG]`` (:func:`~railexu.fem.solvers._ldl_finish_core`); the new state is written into
-    the window ``[i0, i0 + nw)`` of the full-length ``u, v, a`` and the job published. Then,
-    while the caller goes on, the next step's history (:func:`~railexu.fem.solvers.
-    _ldl_history_core`, with the constant load ``base``) is computed, so that a job costs
-    only the part that depends on its load. The first history is computed at the start.
-    """
-    done = load_acquire(ctl, DONE)
+
+@numba.njit(cache=True)
+def track_history_job(track, p):  # pragma: no cover - compiled
+    """The whole of :func:`track_history_part`, from the window state ``st[p]``."""
+    k = 0
+    while k >= 0:
+        k = track_history_part(track, p, k, 1)
+
+
+@numba.njit(cache=True)
+def track_finish_job(ctl, track, done):  # pragma: no cover - compiled
+    """The posted track step ``done + 1`` (the history of ``st[done % 2]`` complete): one
+    Newmark step from the window state ``st[done % 2]`` (rows u, v, a) to the other one,
+    with the load ``f_val[:m]`` on the window dof ``f_idx[:m]``, ``m = ctl[ARG]``
+    (:func:`~railexu.fem.solvers._ldl_finish_core`); the new state is written into the
+    window ``[i0, i0 + nw)`` of the full-length ``u, v, a`` and the job published. Returns
+    ``done + 1``."""
+    (indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li, Lx, d_inv, perm, iperm,
+     c, base, st, h, y, f_idx, f_val, w1, w2, work, u, v, a, i0) = track
     nw = st.shape[2]
     p = done % 2
-    _ldl_history_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li, Lx, perm,
-                      c, st[p, 0], st[p, 1], st[p, 2], base, w1, w2, h, y)
+    q = 1 - p
+    m = load_acquire(ctl, ARG)
+    _ldl_finish_core(Lp, Li, Lx, d_inv, perm, iperm, c, st[p, 0], st[p, 1], st[p, 2], y,
+                     f_idx, f_val, m, work, st[q, 0], st[q, 1], st[q, 2])
+    for i in range(nw):
+        u[i0 + i] = st[q, 0, i]
+        v[i0 + i] = st[q, 1, i]
+        a[i0 + i] = st[q, 2, i]
+    store_release(ctl, DONE, done + 1)
+    return done + 1
+
+
+@numba.njit(cache=True)
+def serve_track_step(ctl, track, done):  # pragma: no cover - compiled
+    """One poll of a background worker for a posted track step: if the caller posted job
+    ``done + 1``, the step (:func:`track_finish_job`) and then, while the caller goes on,
+    the next step's history (:func:`track_history_job`). Returns the number of the last
+    finished job (``done``: no job was posted)."""
+    if load_acquire(ctl, POSTED) == done:
+        return done
+    done = track_finish_job(ctl, track, done)
+    track_history_job(track, done % 2)
+    return done
+
+
+@numba.njit(cache=True, nogil=True)
+def _background_step_loop(ctl, max_idle, track):  # pragma: no cover - compiled
+    """The background worker's loop (:class:`~railexu.fem.background.BackgroundWorker`):
+    the track's steps (:func:`serve_track_step`), the first history computed at the start."""
+    done = load_acquire(ctl, DONE)
+    track_history_job(track, done % 2)
     idle = 0
     while True:
-        if load_acquire(ctl, POSTED) != done:
-            p = done % 2
-            q = 1 - p
-            m = load_acquire(ctl, ARG)
-            _ldl_finish_core(Lp, Li, Lx, d_inv, perm, iperm, c, st[p, 0], st[p, 1], st[p, 2], y,
-                             f_idx, f_val, m, work, st[q, 0], st[q, 1], st[q, 2])
-            for i in range(nw):
-                u[i0 + i] = st[q, 0, i]
-                v[i0 + i] = st[q, 1, i]
-                a[i0 + i] = st[q, 2, i]
-            done += 1
-            store_release(ctl, DONE, done)
-            _ldl_history_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li,
-                              Lx, perm, c, st[q, 0], st[q, 1], st[q, 2], base, w1, w2, h, y)
+        d = serve_track_step(ctl, track, done)
+        if d != done:
+            done = d
             idle = 0
         else:
             idle += 1
@@ -90,20 +126,19 @@ def _background_step_loop(ctl, max_idle, indptr, indices, m_data, c_data, m_diag
 class _BackgroundStep:
     """The window integrator's steps in a background thread: its own double-buffered copy of
     the window's state, the load buffers ``f_idx``, ``f_val`` (room for one value per window
-    dof) and the worker."""
+    dof) and the worker running ``loop(ctl, max_idle, track, *extra)``."""
 
-    def __init__(self, w: Newmark, base, u, v, a, i0: int):
+    def __init__(self, w: Newmark, base, u, v, a, i0: int, loop=None, extra: tuple = ()):
         n = w.n
         self.st = np.empty((2, 3, n))
         self.st[0, 0], self.st[0, 1], self.st[0, 2] = w.u, w.v, w.a
         self.f_idx = np.zeros(n, np.int64)
         self.f_val = np.zeros(n)
         fac = w._factor
-        self.worker = BackgroundWorker(
-            _background_step_loop,
-            (*w._mc, *fac._f, fac.iperm, w.c, base, self.st, np.empty(n), np.empty(n),
-             self.f_idx, self.f_val, np.empty(n), np.empty(n), np.empty(n), u, v, a, i0),
-            name="railexu-track-step")
+        self.track = (*w._mc, *fac._f, fac.iperm, w.c, base, self.st, np.empty(n), np.empty(n),
+                      self.f_idx, self.f_val, np.empty(n), np.empty(n), np.empty(n), u, v, a, i0)
+        self.worker = BackgroundWorker(_background_step_loop if loop is None else loop,
+                                       (self.track, *extra), name="railexu-track-step")
 
     def hand_back(self, w: Newmark) -> None:
         """The final state to the window's integrator (after the worker closed)."""
@@ -145,6 +180,7 @@ class WindowedNewmark:
         self.move_seconds = 0.0
         self._w = None
         self._bg: _BackgroundStep | None = None
+        self._loop: tuple = (None, ())
         #: time the caller waited for background steps to finish [s]
         self.wait_seconds = 0.0
         self.window = (0, 0)
@@ -178,6 +214,11 @@ class WindowedNewmark:
             bg.worker.wait()
             self.wait_seconds += time.perf_counter() - t0
 
+    @property
+    def worker_alive(self) -> bool:
+        """True while a background thread runs the steps."""
+        return self._bg is not None and self._bg.worker.alive
+
     def close(self) -> None:
         """Stop the background thread (if any): the state is handed back to the window's
         integrator. Steps may follow; a later background step starts a new thread."""
@@ -187,6 +228,24 @@ class WindowedNewmark:
         self._bg = None
         bg.worker.close()
         bg.hand_back(self._w)
+
+    def share_worker(self, loop=None, extra: tuple = ()) -> None:
+        """Run the background steps with another worker loop, which may serve other jobs
+        between the track's steps (its thread would idle there otherwise).
+
+        Parameters
+        ----------
+        loop : numba dispatcher or None, compiled with ``nogil=True``,
+            ``loop(ctl, max_idle, track, *extra) -> int``: it completes the history of the
+            state ``st[ctl[DONE] % 2]`` (:func:`track_history_part`) before it serves the
+            next posted step (:func:`track_finish_job`), serves its other jobs in between,
+            and returns as
+            :func:`~railexu.fem.background.idle_or_exit` says; ``track`` is the tuple of the
+            window's arrays. None: the window's own loop (the track's steps only).
+        extra : tuple, the loop's further arguments
+        """
+        self.close()
+        self._loop = (loop, tuple(extra))
 
     # ------------------------------------------------------------------
     def move(self, i0: int, i1: int) -> None:
@@ -313,7 +372,8 @@ class WindowedNewmark:
         if not background:
             self.close()
         elif self._bg is None:
-            self._bg = _BackgroundStep(w, self._f_couple, self._u, self._v, self._a, i0)
+            self._bg = _BackgroundStep(w, self._f_couple, self._u, self._v, self._a, i0,
+                                       *self._loop)
         loc = self._bg.f_idx if background else np.empty(idx.size, np.int64)
         if not _window_dof_core(idx, i0, i1, loc):
             raise ParameterError(f"load outside the active window ({i0}, {i1}): move the window first")

@@ -67,10 +67,15 @@ class RailexuWheelContact:
         arrays are overwritten by the next evaluation.
         """
         self.c.ctl[0] = cf.scan_mode("auto" if (full and self.adaptive_scan) else full)
-        self._core(*self._static, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame,
-                   rail_vel, rail_omega, *self._tail)
+        self._run(ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame, rail_vel, rail_omega)
         cf.wheel_summary_core(self.c.out_reg, self.qyx, self.n_active)
         return self.c.out_wheel, self.qyx, self.n_active
+
+    def _run(self, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame, rail_vel,
+             rail_omega) -> None:
+        """The compiled evaluation of all wheels (a subclass may share it between threads)."""
+        self._core(*self._static, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame,
+                   rail_vel, rail_omega, *self._tail)
 
     def commit(self) -> None:
         """Commit the contact state (delta_dot_minus) of the last evaluation."""
