@@ -24,13 +24,20 @@ REPO = Path(__file__).resolve().parents[1]
 
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory):
-    """(site folder, wheel path): the wheel of this checkout installed without dependencies."""
+    """(site folder, wheel path): the wheel of this checkout installed without dependencies.
+
+    With ``RAILEXU_WHEEL_DIR`` set, the wheel is built into that (empty) folder and kept there
+    (the CI installs this wheel into a fresh environment afterwards instead of building it
+    again)."""
     tmp = tmp_path_factory.mktemp("wheel")
-    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp / "dist"),
+    dist = Path(os.environ.get("RAILEXU_WHEEL_DIR") or tmp / "dist")
+    if list(dist.glob("railexu-*.whl")):
+        pytest.fail(f"RAILEXU_WHEEL_DIR = {dist} already holds a wheel: it must be empty")
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(dist),
                         str(REPO)], capture_output=True, text=True, timeout=600)
     if r.returncode != 0:
         pytest.fail(f"pip wheel failed:\n{r.stdout}\n{r.stderr}")
-    (whl,) = (tmp / "dist").glob("railexu-*.whl")
+    (whl,) = dist.glob("railexu-*.whl")
     site = tmp / "site"
     r = subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(site),
                         str(whl)], capture_output=True, text=True, timeout=600)
