@@ -38,8 +38,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from ..fem.background import (DONE, POSTED, compare_exchange, cpu_relax, fetch_add, idle_or_exit,
-                              load_acquire, store_release)
+from ..fem.background import (DONE, POSTED, compare_exchange, fetch_add, idle_or_exit,
+                              load_acquire, store_release, wait_at_least)
 from ..fem.window import track_finish_job, track_history_part
 from ..contact.forces import evaluate_wheel_of_core
 from ..vehicle.contact_adapter import RailexuWheelContact
@@ -133,14 +133,7 @@ def shared_evaluate_core(cctl, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_
 def wait_finished_core(cctl, max_spin):  # pragma: no cover - compiled
     """True once every ticket of the posted evaluation is finished (False after ``max_spin``
     polls)."""
-    end = cctl[C_END]
-    k = 0
-    while load_acquire(cctl, C_FIN) < end:
-        cpu_relax()
-        k += 1
-        if k > max_spin:
-            return False
-    return True
+    return wait_at_least(cctl, C_FIN, cctl[C_END], max_spin)
 
 
 @numba.njit(cache=True, nogil=True)

@@ -38,7 +38,8 @@ from llvmlite import ir
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
-__all__ = ["load_acquire", "store_release", "fetch_add", "compare_exchange", "cpu_relax", "idle_or_exit", "BackgroundWorker", "CTL_SIZE",
+__all__ = ["load_acquire", "store_release", "fetch_add", "compare_exchange", "cpu_relax",
+           "wait_at_least", "idle_or_exit", "BackgroundWorker", "CTL_SIZE",
            "POSTED", "DONE", "EXIT", "ARG", "MAX_IDLE"]
 
 #: indices into the control array
@@ -169,9 +170,12 @@ def _done(ctl):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
-def _wait(ctl, seq, max_spin):  # pragma: no cover - compiled
+def wait_at_least(arr, idx, value, max_spin):  # pragma: no cover - compiled
+    """Poll ``arr[idx]`` (acquire loads, the CPU's spin-wait hint between them) until it is at
+    least ``value``: True, or False after ``max_spin`` polls. Compiled without the GIL, so a
+    thread that has to take it meanwhile can (``arr``: int64 array)."""
     k = 0
-    while load_acquire(ctl, DONE) < seq:
+    while load_acquire(arr, idx) < value:
         cpu_relax()
         k += 1
         if k > max_spin:
@@ -241,7 +245,7 @@ class BackgroundWorker:
         RuntimeError
             if the worker thread ended without finishing it.
         """
-        while not _wait(self.ctl, self.posted, self._SPIN):
+        while not wait_at_least(self.ctl, DONE, self.posted, self._SPIN):
             if not self._thread.is_alive():
                 raise RuntimeError(f"the background thread {self._thread.name} ended without "
                                    f"finishing job {self.posted}: {self._error!r}")
