@@ -40,21 +40,18 @@ import numpy as np
 
 from ..fem.background import (DONE, POSTED, compare_exchange, fetch_add, idle_or_exit,
                               load_acquire, store_release, wait_at_least)
-from ..fem.window import track_finish_job, track_history_part
+from ..fem.window import HISTORY_CHUNKS, serve_track_step, track_history_part
 from ..contact.forces import evaluate_wheel_of_core
 from ..vehicle.contact_adapter import RailexuWheelContact
 
 __all__ = ["SharedWheelContact", "shared_worker_loop", "claim_wheels_core",
-           "shared_evaluate_core", "wait_finished_core", "CCTL_SIZE", "HISTORY_CHUNKS",
+           "shared_evaluate_core", "wait_finished_core", "CCTL_SIZE",
            "C_POSTED", "C_END", "C_NEXT", "C_FIN"]
 
 #: indices into the control array of a shared evaluation
 C_POSTED, C_END, C_NEXT, C_FIN = 0, 1, 2, 3
 #: entries of the control array
 CCTL_SIZE = 4
-#: pieces of each pass of a track step's history between which the background thread serves
-#: contact evaluations
-HISTORY_CHUNKS = 24
 #: polls of the vehicle's thread for the other thread's wheels before it checks that the
 #: background thread is alive (about 0.5 s)
 _SPIN = 20_000_000
@@ -142,8 +139,8 @@ def shared_worker_loop(ctl, max_idle, track, cctl, job):  # pragma: no cover - c
     posted contact evaluations (:func:`claim_wheels_core`). The loop of
     :meth:`railexu.fem.WindowedNewmark.share_worker`.
 
-    After a track step (:func:`railexu.fem.window.track_finish_job`) the next step's history
-    is computed in :data:`HISTORY_CHUNKS` pieces of each of its two passes
+    After a track step (:func:`railexu.fem.window.serve_track_step`) the next step's history
+    is computed in :data:`railexu.fem.window.HISTORY_CHUNKS` pieces of each of its two passes
     (:func:`railexu.fem.window.track_history_part`, a few us each), and a posted contact
     evaluation is served between two pieces: the history is not needed before the next
     accepted step, the contact is needed now.
@@ -153,11 +150,9 @@ def shared_worker_loop(ctl, max_idle, track, cctl, job):  # pragma: no cover - c
     seen = load_acquire(cctl, C_POSTED)
     idle = 0
     while True:
-        if load_acquire(ctl, POSTED) != done:
-            while part >= 0:
-                part = track_history_part(track, done % 2, part, HISTORY_CHUNKS)
-            done = track_finish_job(ctl, track, done)
-            part = 0
+        d, part = serve_track_step(ctl, track, done, part)
+        if d != done:
+            done = d
             idle = 0
             continue
         s = load_acquire(cctl, C_POSTED)

@@ -30,8 +30,12 @@ from .background import (ARG, DONE, POSTED, BackgroundWorker, idle_or_exit, load
                          store_release)
 from .solvers import Newmark, _ldl_finish_core, _ldl_history_part
 
-__all__ = ["WindowedNewmark", "track_history_part", "track_history_job", "track_finish_job",
-           "serve_track_step"]
+__all__ = ["WindowedNewmark", "track_history_part", "track_finish_job", "serve_track_step",
+           "HISTORY_CHUNKS"]
+
+#: pieces of each pass of a track step's history (:func:`track_history_part`, a few us each):
+#: a worker loop may serve other jobs between two of them
+HISTORY_CHUNKS = 24
 
 
 @numba.njit(cache=True)
@@ -60,14 +64,6 @@ def track_history_part(track, p, k, n_chunks):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def track_history_job(track, p):  # pragma: no cover - compiled
-    """The whole of :func:`track_history_part`, from the window state ``st[p]``."""
-    k = 0
-    while k >= 0:
-        k = track_history_part(track, p, k, 1)
-
-
-@numba.njit(cache=True)
 def track_finish_job(ctl, track, done):  # pragma: no cover - compiled
     """The posted track step ``done + 1`` (the history of ``st[done % 2]`` complete): one
     Newmark step from the window state ``st[done % 2]`` (rows u, v, a) to the other one,
@@ -92,29 +88,37 @@ def track_finish_job(ctl, track, done):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True)
-def serve_track_step(ctl, track, done):  # pragma: no cover - compiled
-    """One poll of a background worker for a posted track step: if the caller posted job
-    ``done + 1``, the step (:func:`track_finish_job`) and then, while the caller goes on,
-    the next step's history (:func:`track_history_job`). Returns the number of the last
-    finished job (``done``: no job was posted)."""
+def serve_track_step(ctl, track, done, part):  # pragma: no cover - compiled
+    """One poll of a worker loop for a posted track step.
+
+    If the caller posted job ``done + 1``: the rest of the history of ``st[done % 2]``, its
+    parts from ``part`` on (:func:`track_history_part`, :data:`HISTORY_CHUNKS` pieces per
+    pass; -1: complete), then the step (:func:`track_finish_job`). Returns ``(done + 1, 0)``:
+    the next step's history is due from its first part, for the loop to compute while the
+    caller goes on. Without a posted job: ``(done, part)``.
+    """
     if load_acquire(ctl, POSTED) == done:
-        return done
-    done = track_finish_job(ctl, track, done)
-    track_history_job(track, done % 2)
-    return done
+        return done, part
+    while part >= 0:
+        part = track_history_part(track, done % 2, part, HISTORY_CHUNKS)
+    return track_finish_job(ctl, track, done), 0
 
 
 @numba.njit(cache=True, nogil=True)
 def _background_step_loop(ctl, max_idle, track):  # pragma: no cover - compiled
     """The background worker's loop (:class:`~railexu.fem.background.BackgroundWorker`):
-    the track's steps (:func:`serve_track_step`), the first history computed at the start."""
+    the track's steps (:func:`serve_track_step`) and, between them, the next step's history
+    piece by piece."""
     done = load_acquire(ctl, DONE)
-    track_history_job(track, done % 2)
+    part = 0                      # the next part of the history of st[done % 2] (-1: done)
     idle = 0
     while True:
-        d = serve_track_step(ctl, track, done)
+        d, part = serve_track_step(ctl, track, done, part)
         if d != done:
             done = d
+            idle = 0
+        elif part >= 0:
+            part = track_history_part(track, done % 2, part, HISTORY_CHUNKS)
             idle = 0
         else:
             idle += 1
@@ -236,10 +240,10 @@ class WindowedNewmark:
         Parameters
         ----------
         loop : numba dispatcher or None, compiled with ``nogil=True``,
-            ``loop(ctl, max_idle, track, *extra) -> int``: it completes the history of the
-            state ``st[ctl[DONE] % 2]`` (:func:`track_history_part`) before it serves the
-            next posted step (:func:`track_finish_job`), serves its other jobs in between,
-            and returns as
+            ``loop(ctl, max_idle, track, *extra) -> int``: it polls
+            :func:`serve_track_step` for the posted steps, computes the pending history's
+            parts (:func:`track_history_part`) and serves its other jobs between them, and
+            returns as
             :func:`~railexu.fem.background.idle_or_exit` says; ``track`` is the tuple of the
             window's arrays. None: the window's own loop (the track's steps only).
         extra : tuple, the loop's further arguments
