@@ -18,7 +18,9 @@ the tree, one after the other, and reports per accepted step:
   (``summary.json`` ``n_contact_reused``; 0 for trees without the iterate reuse);
 * ``us_per_eval``: wall time of one coupling evaluation (state read, kinematics, rail
   sections, the compiled contact, load writes) [us], and ``us_contact_core`` the part spent
-  in the contact adapter's compiled call;
+  in the contact adapter's compiled call (trees with the evaluation in one compiled call,
+  ``railexu.cosim.fused``: that call, which also computes the wheelset states, the
+  kinematics and the rail sections);
 * ``us_track``: the track's step (``FlexibleRails.advance``; old: ``on_step_accepted``) [us];
   with the step in a background thread (``run.track_step = "background"``) that is the
   vehicle's thread posting it, and ``us_track_wait`` the time that thread waited for it to
@@ -108,6 +110,11 @@ def worker(case_path: str, overrides: dict, out_json: str, out_dir: str | None =
                             "track", "n_track", "cb", "n_cb", "solve", "n_solve")}
     _wrap_timer(exu.MainSystem, "SolveDynamic", acc, "solve")
     _wrap_timer(contact_adapter.RailexuWheelContact, "evaluate", acc, "core")
+    try:  # the evaluation in one compiled call: that call is the "core"
+        from railexu.cosim.fused import FusedEvaluation
+        _wrap_timer(FusedEvaluation, "__call__", acc, "core")
+    except ImportError:
+        pass
     try:  # the co-simulation core
         from railexu.cosim.coupler import Coupler
         from railexu.cosim.recording import ChannelRecorder
@@ -183,7 +190,7 @@ ROWS = (("dynamic_seconds", "dynamic analysis [s]", "{:.2f}"), ("steps", "steps"
         ("evals_per_step", "contact evaluations / step", "{:.2f}"),
         ("reused_per_step", "reused Newton iterates / step", "{:.2f}"),
         ("us_per_eval", "per evaluation of all wheels [us]", "{:.1f}"),
-        ("us_contact_core", "  of it the contact core [us]", "{:.1f}"),
+        ("us_contact_core", "  of it the compiled contact call [us]", "{:.1f}"),
         ("us_contact_per_step", "contact per step [us]", "{:.0f}"),
         ("us_track", "track step [us]", "{:.0f}"),
         ("us_track_wait", "  track wait (in evaluations) [us]", "{:.1f}"),

@@ -378,7 +378,7 @@ def test_reused_iterates_match_evaluated_ones(track):
       force is that of an iterate within 1 nm of the converged one, ``k dx`` = 2.7 N, and
       the lightly damped mass-on-track oscillation carries such differences on) and 5 nm;
     * a vehicle without the contact's linearisation evaluates every iterate."""
-    from railexu.cosim.coupler import wheel_states_core
+    from railexu.cosim.fused import wheel_states_core
     dt, t_end, v = 2e-4, 0.06, 30.0
     kw = dict(dz0=1e-4)
     seen = {"n": 0, "err": []}

@@ -11,6 +11,7 @@
   (instability), :mod:`~railexu.cosim.frames` (visualisation frames);
 * :mod:`~railexu.cosim.flexible`: the FE track as a RailProvider;
   :mod:`~railexu.cosim.shared`: the wheels' contact shared with its background thread;
+  :mod:`~railexu.cosim.fused`: the coupler's evaluation of an iterate in one compiled call;
 * :mod:`~railexu.cosim.runner`: ``run_vehicle`` / ``make_vehicle``;
   :mod:`~railexu.cosim.run`: ``run_case``.
 """

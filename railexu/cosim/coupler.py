@@ -46,34 +46,13 @@ import numpy as np
 
 from .._validate import ParameterError, check_positive, check_range
 from ..case import REUSE_DV, REUSE_DV_MAX, REUSE_DX, REUSE_DX_MAX
+from .fused import FusedEvaluation, relaxed_update_core, wheel_states_core
 from .interfaces import RailLoads, RailState, StepRecord, WheelLayout
 from .kinematics import WheelKinematics
 from .monitor import InstabilityLimits, InstabilityMonitor
 
-__all__ = ["Coupler", "NewtonRelaxation", "IterateReuse", "ClockError", "wheel_states_core",
+__all__ = ["Coupler", "NewtonRelaxation", "IterateReuse", "ClockError",
            "nominal_point_motion_core", "wheelset_loads_core"]
-
-
-@numba.njit(cache=True)
-def wheel_states_core(wheel_ws, ws_pos, ws_rot, ws_vel, ws_omega, pos, rot, vel, omega):
-    """The wheelset states of each wheel's wheelset (numba gather).
-
-    Parameters
-    ----------
-    wheel_ws : ndarray (n_wheels,) int64, wheelset of each wheel
-    ws_pos, ws_vel, ws_omega : ndarray (n_wheelsets, 3), centre [m], velocity [m/s], angular
-        velocity [rad/s]
-    ws_rot : ndarray (n_wheelsets, 3, 3), rotation matrices
-    pos, rot, vel, omega : outputs, the same per wheel
-    """
-    for k in range(wheel_ws.shape[0]):
-        i = wheel_ws[k]
-        for a in range(3):
-            pos[k, a] = ws_pos[i, a]
-            vel[k, a] = ws_vel[i, a]
-            omega[k, a] = ws_omega[i, a]
-            for b in range(3):
-                rot[k, a, b] = ws_rot[i, a, b]
 
 
 @numba.njit(cache=True)
@@ -290,6 +269,8 @@ class Coupler:
         self._t_prev = 0.0
         self._accepted: RailLoads | None = None
         self._drive_load = None
+        # the evaluation in one compiled call, built at the first evaluation (False: not yet)
+        self._fused = False
         #: distance travelled between measurements of the contact's Jacobian [m] (None: only
         #: where :meth:`update_contact_jacobian` is called)
         self.jacobian_every: float | None = None
@@ -329,25 +310,37 @@ class Coupler:
         states : tuple or None, ``vehicle.wheelset_states(q, qt)`` if the caller read it
             already (None: read here)
         """
-        if states is None:
-            states = vehicle.wheelset_states(q, qt)
-        ws_pos, ws_rot, ws_vel, ws_omega = states
-        self.kin.update(ws_pos, ws_rot)
-        rp, rf, rv, rw = self.rails.sections(self._side, self.kin.s_wheel)
-        self.rail_state = RailState(rp, rf, rv, rw)
-        b = self._wheel_buf
-        wheel_states_core(self._ws, ws_pos, ws_rot, ws_vel, ws_omega, *b)
-        out_wheel, qyx, n_act = self.contact.evaluate(*b, rp, rf, rv, rw, full=full)
-        if relax < 1.0:
-            self.out_wheel = self.out_wheel + relax * (out_wheel - self.out_wheel)
-            self.qyx = self.qyx + relax * (qyx - self.qyx)
+        fused = self._fused
+        if fused is False or (fused is not None and fused.vehicle is not vehicle):
+            fused = self._fuse(vehicle)
+        if fused is not None:
+            fused(q, qt, full, relax)
         else:
-            self.out_wheel = out_wheel.copy()
-            self.qyx = qyx.copy()
-        self.n_active = n_act.copy()
+            if states is None:
+                states = vehicle.wheelset_states(q, qt)
+            ws_pos, ws_rot, ws_vel, ws_omega = states
+            self.kin.update(ws_pos, ws_rot)
+            rp, rf, rv, rw = self.rails.sections(self._side, self.kin.s_wheel)
+            self.rail_state = RailState(rp, rf, rv, rw)
+            b = self._wheel_buf
+            wheel_states_core(self._ws, ws_pos, ws_rot, ws_vel, ws_omega, *b)
+            out_wheel, qyx, n_act = self.contact.evaluate(*b, rp, rf, rv, rw, full=full)
+            relaxed_update_core(out_wheel, qyx, n_act, float(relax), self.out_wheel, self.qyx,
+                                self.n_active)
         self.n_eval += 1
         if write:
             self.write_loads(vehicle, q, qt, t)
+
+    def _fuse(self, vehicle):
+        """The evaluation in one compiled call with ``vehicle``
+        (:class:`~railexu.cosim.fused.FusedEvaluation`), or None where a part has no compiled
+        form; the per-wheel inputs and the rail state then live in the contact's arrays."""
+        fused = FusedEvaluation.of(self, vehicle)
+        self._fused = fused
+        if fused is not None:
+            self._wheel_buf = fused.inputs[:4]
+            self.rail_state = RailState(*fused.inputs[4:])
+        return fused
 
     def write_loads(self, vehicle, q, qt, t: float) -> None:
         """Write the loads of the last evaluation to the vehicle: per wheelset the sum of its
@@ -430,7 +423,8 @@ class Coupler:
             vehicle.wheelset_states(q, qt)   # the base rotation for the angular velocity
             D[:, :, 3 + a] = -(loads(*vehicle.perturbed_states(q, qt, "w", a, h_v)) - f0) / h_v
         self.evaluate(vehicle, q, qt, 0.0, write=False, full=True)
-        self.out_wheel, self.qyx, self.n_active = keep
+        for a, k in zip((self.out_wheel, self.qyx, self.n_active), keep):
+            a[...] = k
         return K, D
 
     # ------------------------------------------------------------------ (b) acceptance

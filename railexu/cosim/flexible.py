@@ -228,6 +228,20 @@ class FlexibleRails:
         u, v = self._seen
         return self.track.rail_sections_batch(side_idx, s, u, v, check=False)
 
+    @property
+    def section_tables(self) -> tuple:
+        """The rail interpolation tables of the track, the first arguments of
+        :func:`railexu.track.model.rail_sections_core` (for the coupler's compiled
+        evaluation, :mod:`railexu.cosim.fused`)."""
+        return self.track.section_tables
+
+    def section_state(self) -> tuple:
+        """``(u, v)``: the rail state :meth:`sections` interpolates, the last completed track
+        state (or its extrapolation, ``predictor``) [m, rad], [m/s, rad/s]; waits for the
+        background step."""
+        self._sync()
+        return self._seen
+
     def advance(self, t: float, loads) -> None:
         """Advance the track one step with the vehicle's accepted contact loads.
 

@@ -237,6 +237,9 @@ def run_case(case: Case | str | Path, out_dir: str | Path | None = None, progres
     if flexible is not None and flexible.background and case.run.contact_threads == "shared":
         # the background thread evaluates a part of the wheels between the track's steps
         contact = contact_shared = SharedWheelContact.sharing(contact, flexible)
+    elif flexible is not None:
+        # the same compiled evaluation (railexu.cosim.fused), the vehicle's thread alone
+        contact = SharedWheelContact.alone(contact)
     rails, contact, irr_hooks = apply_irregularities(case, geometry, rails, contact)
     summary = {
         "case": case.name, "rail_model": case.track.rail_model if track is not None else "rigid",

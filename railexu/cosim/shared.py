@@ -45,7 +45,7 @@ from ..contact.forces import evaluate_wheel_of_core
 from ..vehicle.contact_adapter import RailexuWheelContact
 
 __all__ = ["SharedWheelContact", "shared_worker_loop", "claim_wheels_core",
-           "shared_evaluate_core", "wait_finished_core", "CCTL_SIZE",
+           "shared_evaluate_core", "post_evaluation_core", "wait_finished_core", "CCTL_SIZE",
            "C_POSTED", "C_END", "C_NEXT", "C_FIN"]
 
 #: indices into the control array of a shared evaluation
@@ -117,8 +117,15 @@ def shared_evaluate_core(cctl, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_
     j_rail_frame[:] = rail_frame
     j_rail_vel[:] = rail_vel
     j_rail_omega[:] = rail_omega
-    end = cctl[C_END] + pair_idx.shape[0]
-    store_release(cctl, C_END, end)          # the inputs above are visible with it
+    return post_evaluation_core(cctl, job, max_spin)
+
+
+@numba.njit(cache=True, nogil=True)
+def post_evaluation_core(cctl, job, max_spin):  # pragma: no cover - compiled
+    """:func:`shared_evaluate_core` of the inputs already in the job's arrays: post the
+    evaluation, claim wheels, wait for the other thread's (the same returns)."""
+    end = cctl[C_END] + job[0].shape[0]
+    store_release(cctl, C_END, end)          # the job's inputs are visible with it
     store_release(cctl, C_POSTED, cctl[C_POSTED] + 1)
     n = claim_wheels_core(cctl, job)
     if not wait_finished_core(cctl, max_spin):
@@ -190,6 +197,9 @@ class SharedWheelContact(RailexuWheelContact):
     n_wheels_total : int, wheels evaluated so far (both threads)
     """
 
+    #: polls for the other thread's wheels before the alive check (about 0.5 s)
+    max_spin = _SPIN
+
     def __init__(self, contact, e0: float, r0: float, adaptive_scan: bool = True,
                  worker_alive=None):
         super().__init__(contact, e0, r0, adaptive_scan)
@@ -217,10 +227,35 @@ class SharedWheelContact(RailexuWheelContact):
         rails.share_worker(shared_worker_loop, (shared.cctl, shared.job))
         return shared
 
+    @classmethod
+    def alone(cls, contact: RailexuWheelContact) -> "SharedWheelContact":
+        """The shared version of ``contact`` that no other thread serves: the vehicle's thread
+        evaluates every wheel (the inputs of the coupler's compiled evaluation,
+        :mod:`railexu.cosim.fused`, without the sharing)."""
+        return cls(contact.c, contact.e0, contact.r0, contact.adaptive_scan)
+
+    @property
+    def inputs(self) -> tuple:
+        """The job's kinematic input arrays ``(ws_pos, ws_rot, ws_vel, ws_omega, rail_pos,
+        rail_frame, rail_vel, rail_omega)``, one row per wheel, which both threads read."""
+        k = len(self._static)
+        return self.job[k:k + 8]
+
     def _run(self, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame, rail_vel,
              rail_omega) -> None:
-        n = shared_evaluate_core(self.cctl, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos,
-                                 rail_frame, rail_vel, rail_omega, self.job, _SPIN)
+        self.finish(shared_evaluate_core(self.cctl, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos,
+                                         rail_frame, rail_vel, rail_omega, self.job, _SPIN))
+
+    def finish(self, n: int) -> None:
+        """Complete an evaluation posted by :func:`post_evaluation_core` (or
+        :func:`shared_evaluate_core`), which returned ``n``: wait for the other thread's
+        wheels if it timed out, and count the wheels.
+
+        Raises
+        ------
+        RuntimeError
+            if the background thread ended while it held wheels of the evaluation.
+        """
         if n < 0:
             n = -n - 1
             while not wait_finished_core(self.cctl, _SPIN):

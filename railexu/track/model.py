@@ -54,7 +54,7 @@ from ..geometry.layout import TrackGeometry
 from .mesh import DEFAULT_RAIL_MODEL, RailModel, TrackMesh, build_mesh
 from .parameters import TrackParameters
 
-__all__ = ["TrackModel", "RailSection"]
+__all__ = ["TrackModel", "RailSection", "rail_sections_core"]
 
 # float table layout per rail element: node count, end stations, then at the four
 # table points x_j = 0, 1/3, 2/3, 1 the reference position (3), the zeta hint (3)
@@ -140,7 +140,20 @@ def _find(side_s0, side_off, side_cnt, side, s):
 
 
 @numba.njit(cache=True)
-def _sections(tab, dofs, side_s0, side_off, side_cnt, sides, s, u, v, pos, frm, vel, om):
+def rail_sections_core(tab, dofs, side_s0, side_off, side_cnt, sides, s, u, v, pos, frm, vel,
+                       om):
+    """Rail cross-section centres at ``(sides[q], s[q])`` in the state ``(u, v)`` (numba; paper
+    eqs. 12-14): the kernel of :meth:`TrackModel.rail_sections_batch`.
+
+    Parameters
+    ----------
+    tab, dofs, side_s0, side_off, side_cnt : the rail interpolation tables of the track
+        (:attr:`TrackModel.section_tables`)
+    sides : ndarray (k,) int64, 0 left / 1 right
+    s : ndarray (k,), centreline arc lengths [m]
+    u, v : ndarray (n_free,), displacements [m, rad] and velocities [m/s, rad/s] of the free dof
+    pos, frm, vel, om : outputs (k, 3) [m], (k, 3, 3), (k, 3) [m/s], (k, 3) [rad/s]
+    """
     H = np.zeros((6, 18))
     r0 = np.zeros(3)
     A0 = np.zeros((3, 3))
@@ -373,6 +386,12 @@ class TrackModel:
                                  "(free dof)")
         return u, v
 
+    @property
+    def section_tables(self) -> tuple:
+        """The rail interpolation tables ``(tab, dofs, side_s0, side_off, side_cnt)``, the
+        first arguments of :func:`rail_sections_core`."""
+        return self._tab, self._dofs, self._side_s0, self._side_off, self._side_cnt
+
     def rail_sections_batch(self, sides, s, u=None, v=None, check: bool = True):
         """Rail cross-section centres of several queries (numba; paper eqs. 12-14).
 
@@ -399,8 +418,7 @@ class TrackModel:
         frm = np.empty((k, 3, 3))
         vel = np.empty((k, 3))
         om = np.empty((k, 3))
-        _sections(self._tab, self._dofs, self._side_s0, self._side_off, self._side_cnt, sides, s, u, v,
-                  pos, frm, vel, om)
+        rail_sections_core(*self.section_tables, sides, s, u, v, pos, frm, vel, om)
         return pos, frm, vel, om
 
     def rail_section(self, side, s: float, u=None, v=None) -> RailSection:

@@ -240,6 +240,10 @@ class ExudynVehicleAdapter:
         self.ws_rot = np.zeros((n, 3, 3))
         self.ws_vel = np.zeros((n, 3))
         self.ws_omega = np.zeros((n, 3))
+        #: the arguments of :func:`wheelset_states_core` after ``q, qt``: a coupler may compute
+        #: the wheelset states in its own compiled call (:mod:`railexu.cosim.fused`)
+        self.state_args = (self.idx, self.ref, self.ws_pos, self.ws_rot, self.ws_vel,
+                           self.ws_omega)
         self.cb_idx = np.asarray(m.all_coord_index["carbody"], np.int64)
         self._cb_j6 = self.cb_idx[:, None] + np.arange(6)[None, :]
         self._cb_j3 = np.ascontiguousarray(self._cb_j6[:, 3:6])

@@ -1,0 +1,226 @@
+"""The coupler's evaluation of a Newton iterate as one compiled call.
+
+:meth:`railexu.cosim.coupler.Coupler.evaluate` joins five parts: the wheelset states of the
+vehicle's coordinates, the wheel kinematics on the centreline, the rail sections at the
+wheels, the contact of all wheels and the wheelset loads. Each part is a compiled kernel of
+its own layer. Called one by one from Python, the calls and the arrays between them cost
+about as much as the contact itself (about 70 us of an evaluation of 8 wheels, measured on
+the paper's C1 case). :func:`iterate_core` calls the same kernels in the same order in one
+compiled call:
+
+1. :func:`railexu.vehicle.adapter.wheelset_states_core`: poses and twists of the wheelsets
+   from the coordinates ``q`` and velocities ``q_t`` (``NodeRigidBodyRotVecLG`` nodes);
+2. :func:`railexu.cosim.kinematics.kinematics_core`: arc lengths, lateral offsets, angles of
+   attack, the wheels' arc lengths;
+3. :func:`railexu.track.model.rail_sections_core`: the rail sections at the wheels in the
+   flexible track's state the rails show (:meth:`railexu.cosim.flexible.FlexibleRails.section_state`);
+4. :func:`wheel_states_core`: the wheelset states per wheel, written straight into the
+   inputs of the shared contact evaluation;
+5. :func:`railexu.cosim.shared.post_evaluation_core`: the contact of all wheels, shared with
+   the track's background thread when it serves the evaluation
+   (:class:`~railexu.cosim.shared.SharedWheelContact`; alone, the vehicle's thread evaluates
+   every wheel);
+6. :func:`iterate_finish_core`: the per-wheel sums and the Newton relaxation
+   (:func:`relaxed_update_core`, also the last part of the evaluation one part at a time).
+
+The results are bit-identical to the parts called one by one (the same kernels on the same
+inputs). :class:`FusedEvaluation` is used when the parts offer their compiled form: a vehicle
+adapter with ``state_args`` (:class:`railexu.vehicle.adapter.ExudynVehicleAdapter`), rails
+with ``section_tables`` and ``section_state`` (:class:`railexu.cosim.flexible.FlexibleRails`)
+and a contact with the shared evaluation's job (:class:`~railexu.cosim.shared.SharedWheelContact`).
+Other parts (rigid or irregular rails, a test vehicle, wheel defects) are evaluated one part
+at a time.
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+from ..contact import forces as cf
+from ..track.model import rail_sections_core
+from ..vehicle.adapter import wheelset_states_core
+from .kinematics import kinematics_core
+from .shared import SharedWheelContact, post_evaluation_core
+
+__all__ = ["FusedEvaluation", "iterate_core", "iterate_finish_core", "wheel_states_core",
+           "relaxed_update_core"]
+
+
+@numba.njit(cache=True)
+def wheel_states_core(wheel_ws, ws_pos, ws_rot, ws_vel, ws_omega, pos, rot, vel, omega):
+    """The wheelset states of each wheel's wheelset (numba gather).
+
+    Parameters
+    ----------
+    wheel_ws : ndarray (n_wheels,) int64, wheelset of each wheel
+    ws_pos, ws_vel, ws_omega : ndarray (n_wheelsets, 3), centre [m], velocity [m/s], angular
+        velocity [rad/s]
+    ws_rot : ndarray (n_wheelsets, 3, 3), rotation matrices
+    pos, rot, vel, omega : outputs, the same per wheel
+    """
+    for k in range(wheel_ws.shape[0]):
+        i = wheel_ws[k]
+        for a in range(3):
+            pos[k, a] = ws_pos[i, a]
+            vel[k, a] = ws_vel[i, a]
+            omega[k, a] = ws_omega[i, a]
+            for b in range(3):
+                rot[k, a, b] = ws_rot[i, a, b]
+
+
+@numba.njit(cache=True)
+def relaxed_update_core(new, new_qyx, new_active, relax, out, qyx, n_active):
+    """The coupler's loads of an evaluation: the new contact result, blended with the previous
+    one on relaxed Newton iterates, ``F = F_prev + relax (F_new - F_prev)``
+    (:class:`~railexu.cosim.coupler.NewtonRelaxation`).
+
+    Parameters
+    ----------
+    new : ndarray (n_wheels, 12), the contact's loads per wheel: force [N] and moment [N m] on
+        the wheelset centre and on the rail section
+    new_qyx : ndarray (n_wheels, 3), the contact's per-wheel ``(Q, Y, X)`` [N]
+    new_active : ndarray (n_wheels,) int64, its loaded points per wheel
+    relax : float, relaxation factor in (0, 1] [-] (1: the new result as it is)
+    out, qyx, n_active : the coupler's arrays of the same shapes (updated in place)
+    """
+    if relax < 1.0:
+        for w in range(out.shape[0]):
+            for a in range(out.shape[1]):
+                out[w, a] = out[w, a] + relax * (new[w, a] - out[w, a])
+            for a in range(3):
+                qyx[w, a] = qyx[w, a] + relax * (new_qyx[w, a] - qyx[w, a])
+    else:
+        out[:] = new
+        qyx[:] = new_qyx
+    n_active[:] = new_active
+
+
+@numba.njit(cache=True, nogil=True)
+def iterate_finish_core(job, relax, result):  # pragma: no cover - compiled
+    """The end of an evaluation: the per-wheel sums and the coupler's relaxed loads.
+
+    Parameters
+    ----------
+    job : tuple, the arguments of :func:`railexu.contact.forces.evaluate_wheels_core`
+        (the contact's outputs ``out_reg`` and ``out_wheel`` are its last two)
+    relax : float, ``< 1`` blends the new contact result with the previous one,
+        ``F = F_prev + relax (F_new - F_prev)`` [-]
+    result : tuple ``(c_qyx (n, 3), c_n_active (n,), out_wheel (n, 12), qyx (n, 3),
+        n_active (n,))``: the contact's per-wheel sums [N] and loaded points (outputs), and
+        the coupler's arrays of :func:`relaxed_update_core`
+    """
+    (_pi, _ss, _e0, _r0, _ch, _ns, _FK, _nFK, _FC, _TK, _nTK, _TC, _RK, _nRK, _RC, _RS, _nRS,
+     _wp, _wr, _wv, _ww, _rp, _rf, _rv, _rw, _st, _par, _kt, _mr, _ctl, _scan, _det, _recs,
+     out_reg, new) = job
+    c_qyx, c_nact, out, qyx, n_active = result
+    cf.wheel_summary_core(out_reg, c_qyx, c_nact)
+    relaxed_update_core(new, c_qyx, c_nact, relax, out, qyx, n_active)
+
+
+@numba.njit(cache=True, nogil=True)
+def iterate_core(q, qt, states, centre, kin, tables, sides, u, v, wheel_ws, cctl, job, mode,
+                 relax, result, max_spin):  # pragma: no cover - compiled
+    """One evaluation of the contact of all wheels at the vehicle state ``(q, qt)`` (module
+    docstring).
+
+    Parameters
+    ----------
+    q, qt : ndarray (n,), the vehicle's ODE2 coordinates and velocities
+    states : tuple ``(idx, ref, ws_pos, ws_rot, ws_vel, ws_omega)`` of
+        :func:`railexu.vehicle.adapter.wheelset_states_core` (the last four outputs)
+    centre : tuple, the design centreline (``CentrelineData``)
+    kin : tuple ``(e0, s_ws, s_wheel, y_ws, aoa, wheel_pos)`` of
+        :func:`railexu.cosim.kinematics.kinematics_core` (``s_ws`` in and out, the rest out)
+    tables : tuple, the rail interpolation tables (``TrackModel.section_tables``)
+    sides : ndarray (n_wheels,) int64, the rail of each wheel (0 left, 1 right)
+    u, v : ndarray (n_free,), the rail state the rails show [m, rad], [m/s, rad/s]
+    wheel_ws : ndarray (n_wheels,) int64, the wheelset of each wheel
+    cctl : ndarray int64, the control array of the shared evaluation
+    job : tuple, the arguments of :func:`railexu.contact.forces.evaluate_wheels_core`; its
+        kinematic inputs receive the wheel states and the rail sections
+    mode : float, the contact's scan mode (``ctl[0]``, :func:`railexu.contact.forces.scan_mode`)
+    relax : float, the Newton relaxation factor (:func:`iterate_finish_core`) [-]
+    result : tuple, the outputs of :func:`iterate_finish_core`
+    max_spin : int, polls for the other thread's wheels before giving up
+
+    Returns
+    -------
+    int, as :func:`railexu.cosim.shared.post_evaluation_core`: ``n >= 0`` the wheels the
+    vehicle's thread evaluated (the evaluation is complete); ``-(n + 1)``: the other thread's
+    wheels were not finished in time and :func:`iterate_finish_core` was not called
+    """
+    idx, ref, ws_pos, ws_rot, ws_vel, ws_omega = states
+    wheelset_states_core(q, qt, idx, ref, ws_pos, ws_rot, ws_vel, ws_omega)
+    stations, curvature, grade, cant, heading, cant_base, grid, position, tangent = centre
+    e0, s_ws, s_wheel, y_ws, aoa, wheel_pos = kin
+    kinematics_core(stations, curvature, grade, cant, heading, cant_base, grid, position,
+                    tangent, ws_pos, ws_rot, s_ws, e0, s_wheel, y_ws, aoa, wheel_pos)
+    (pair_idx, side_sign, e0w, r0w, crown_height, n_scan, FK, nFK, FC, TK, nTK, TC, RK, nRK,
+     RC, RS, nRS, j_ws_pos, j_ws_rot, j_ws_vel, j_ws_omega, j_rail_pos, j_rail_frame,
+     j_rail_vel, j_rail_omega, state, par, ktab, min_ratio, ctl, scan, det, recs, out_reg,
+     out_wheel) = job
+    tab, dofs, side_s0, side_off, side_cnt = tables
+    rail_sections_core(tab, dofs, side_s0, side_off, side_cnt, sides, s_wheel, u, v,
+                       j_rail_pos, j_rail_frame, j_rail_vel, j_rail_omega)
+    wheel_states_core(wheel_ws, ws_pos, ws_rot, ws_vel, ws_omega, j_ws_pos, j_ws_rot,
+                      j_ws_vel, j_ws_omega)
+    ctl[0] = mode
+    n = post_evaluation_core(cctl, job, max_spin)
+    if n >= 0:
+        iterate_finish_core(job, relax, result)
+    return n
+
+
+class FusedEvaluation:
+    """The coupler's evaluation of an iterate in one compiled call (module docstring).
+
+    Build it with :meth:`of`, which returns None when a part has no compiled form.
+
+    Parameters
+    ----------
+    coupler : railexu.cosim.coupler.Coupler
+    vehicle : the vehicle adapter (``state_args``)
+    """
+
+    def __init__(self, coupler, vehicle):
+        self.vehicle = vehicle
+        self.rails = coupler.rails
+        self.contact = c = coupler.contact
+        k = coupler.kin
+        self._states = tuple(vehicle.state_args)
+        self._centre = tuple(coupler.centre)
+        self._kin = (k.e0, k.s_ws, k.s_wheel, k.y_ws, k.aoa, k.wheel_pos)
+        self._tables = tuple(self.rails.section_tables)
+        self._sides = np.ascontiguousarray(coupler.layout.wheel_side, np.int64)
+        self._ws = np.ascontiguousarray(coupler.layout.wheel_ws, np.int64)
+        self._result = (c.qyx, c.n_active, coupler.out_wheel, coupler.qyx, coupler.n_active)
+        adaptive = c.adaptive_scan
+        self._mode = {True: cf.scan_mode("auto" if adaptive else True),
+                      False: cf.scan_mode(False)}
+        #: the per-wheel inputs of the last evaluation: wheelset states (4 arrays), rail
+        #: sections (4 arrays)
+        self.inputs = c.inputs
+
+    @classmethod
+    def of(cls, coupler, vehicle) -> "FusedEvaluation | None":
+        """The fused evaluation of ``coupler`` with ``vehicle``, or None if the vehicle, the
+        rails or the contact has no compiled form (module docstring)."""
+        if (getattr(vehicle, "state_args", None) is None
+                or not hasattr(coupler.rails, "section_state")
+                or not isinstance(coupler.contact, SharedWheelContact)):
+            return None
+        return cls(coupler, vehicle)
+
+    def __call__(self, q, qt, full: bool, relax: float) -> None:
+        """Evaluate the contact at ``(q, qt)``; ``full`` scans the wheel profiles
+        (:meth:`railexu.cosim.coupler.Coupler.evaluate`), ``relax`` is the relaxation factor
+        [-]."""
+        u, v = self.rails.section_state()
+        c = self.contact
+        n = iterate_core(np.asarray(q, float), np.asarray(qt, float), self._states,
+                         self._centre, self._kin, self._tables, self._sides, u, v, self._ws,
+                         c.cctl, c.job, self._mode[bool(full)], float(relax), self._result,
+                         c.max_spin)
+        c.finish(n)
+        if n < 0:
+            iterate_finish_core(c.job, float(relax), self._result)
