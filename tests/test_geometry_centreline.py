@@ -216,3 +216,13 @@ def test_speed_drive_on_a_circle():
     f = M * w * w * 0.01 + 2 * M * w * (speed - 29.0)   # s_ref - s = 0.01 m, v . t = 29 m/s
     assert drive.force_value == pytest.approx(f, rel=1e-9)
     np.testing.assert_allclose(F, f * A[:, 0], rtol=1e-9, atol=1e-9)
+    # the same body as coordinates of a vehicle: p = p_ref + q[j:j+3], v = qt[j:j+3]
+    drive.s_cb[0] = s + 0.05
+    p_ref = np.array([1.0, -2.0, 0.5])
+    q = np.zeros(12)
+    qt = np.zeros(12)
+    q[7:10] = p - p_ref
+    qt[7:10] = v
+    F2 = drive.force_at(q, qt, 7, p_ref, t)
+    assert drive.force_value == pytest.approx(f, rel=1e-9)
+    np.testing.assert_allclose(F2, f * A[:, 0], rtol=1e-9, atol=1e-9)

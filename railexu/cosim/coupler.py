@@ -358,8 +358,12 @@ class Coupler:
             # the drive is a controller sampled once per step: at the step's first evaluated
             # iterate, held on the later ones
             if self._fresh_step or self._drive_load is None:
-                p, v = vehicle.carbody_translation(q, qt)
-                self._drive_load = self.drive.force(p, v, t)
+                cb = getattr(vehicle, "carbody_args", None)
+                if cb is not None:   # the leading car body's coordinates in q: one call
+                    self._drive_load = self.drive.force_at(q, qt, cb[0], cb[1], t)
+                else:
+                    p, v = vehicle.carbody_translation(q, qt)
+                    self._drive_load = self.drive.force(p, v, t)
             drive = self._drive_load
         vehicle.write_loads(F, drive)
 

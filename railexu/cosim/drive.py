@@ -19,7 +19,7 @@ import numpy as np
 from .._validate import check_nonnegative, check_positive
 from ..geometry.centreline import CentrelineData, centreline_eval, centreline_project
 
-__all__ = ["SpeedDrive", "drive_tangent_core"]
+__all__ = ["SpeedDrive", "drive_tangent_core", "drive_force_core"]
 
 
 @numba.njit(cache=True)
@@ -44,6 +44,44 @@ def drive_tangent_core(p, s, tg, stations, curvature, grade, cant, heading, cant
                     tangent, s[0], pc, fr)
     for i in range(3):
         tg[i] = fr[i, 0]
+
+
+@numba.njit(cache=True)
+def drive_force_core(q, qt, j, p_ref, s, tg, load, k, c, s0, speed, t, stations, curvature,
+                     grade, cant, heading, cant_base, grid, position, tangent):
+    """The PD force of the drive on a body whose position is ``p_ref + q[j:j+3]`` and whose
+    velocity is ``qt[j:j+3]`` (module docstring; one numba call).
+
+    Parameters
+    ----------
+    q, qt : ndarray, coordinates [m] and velocities [m/s] holding the body's translation
+    j : int, index of the body's first translation coordinate in ``q`` and ``qt``
+    p_ref : ndarray (3,), reference position added to ``q[j:j+3]`` [m]
+    s : ndarray (1,), the body's arc length [m], in: the last estimate, out: updated
+    tg : ndarray (3,), output: unit tangent of the centreline at ``s`` [-]
+    load : ndarray (3,), output: the global drive force ``f tg`` [N]
+    k : float, stiffness of the loop [N/m]
+    c : float, damping of the loop [N s/m]
+    s0 : float, arc length of the body at ``t = 0`` [m]
+    speed : float, target speed [m/s]
+    t : float, time [s]
+    stations, curvature, grade, cant, heading, cant_base, grid, position, tangent :
+        the centreline, ``*data`` of a :class:`~railexu.geometry.centreline.CentrelineData`
+
+    Returns
+    -------
+    float, the force along the tangent ``f = k (s0 + speed t - s) + c (speed - v . tg)`` [N]
+    """
+    p = np.empty((1, 3))
+    for a in range(3):
+        p[0, a] = p_ref[a] + q[j + a]
+    drive_tangent_core(p, s, tg, stations, curvature, grade, cant, heading, cant_base, grid,
+                       position, tangent)
+    sdot = qt[j] * tg[0] + qt[j + 1] * tg[1] + qt[j + 2] * tg[2]
+    f = k * (s0 + speed * t - s[0]) + c * (speed - sdot)
+    for a in range(3):
+        load[a] = f * tg[a]
+    return f
 
 
 class SpeedDrive:
@@ -76,14 +114,27 @@ class SpeedDrive:
         self.s_cb = np.array([float(s0)])
         self.s_cb0 = float(s0)
         self.force_value = 0.0
+        self._tg = np.zeros(3)
+        self._load = np.zeros(3)
+        self._zero = np.zeros(3)
 
     def force(self, p: np.ndarray, v: np.ndarray, t: float) -> np.ndarray:
         """Global drive force on the car body [N] at position ``p`` [m], velocity ``v`` [m/s],
-        time ``t`` [s]."""
-        tg = np.empty(3)
-        drive_tangent_core(p.reshape(1, 3), self.s_cb, tg, *self.centre)
-        sdot = float(v @ tg)
-        f = (self.k * (self.s_cb0 + self.speed * t - self.s_cb[0])
-             + self.c * (self.speed - sdot))
-        self.force_value = f
-        return f * tg
+        time ``t`` [s] (an array of the drive, overwritten by the next call)."""
+        return self.force_at(np.asarray(p, float), np.asarray(v, float), 0, self._zero, t)
+
+    def force_at(self, q, qt, j: int, p_ref, t: float) -> np.ndarray:
+        """:meth:`force` of the car body at ``p = p_ref + q[j:j+3]`` [m],
+        ``v = qt[j:j+3]`` [m/s] (:func:`drive_force_core`).
+
+        Parameters
+        ----------
+        q, qt : ndarray, the vehicle's coordinates [m] and velocities [m/s]
+        j : int, the car body's first translation coordinate
+        p_ref : ndarray (3,), its reference position [m]
+        t : float, time [s]
+        """
+        self.force_value = drive_force_core(q, qt, j, p_ref, self.s_cb, self._tg, self._load,
+                                            self.k, self.c, self.s_cb0, self.speed, float(t),
+                                            *self.centre)
+        return self._load

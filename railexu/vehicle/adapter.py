@@ -33,10 +33,12 @@ import numpy as np
 
 import exudyn as exu
 
+from .jacobian import connector_loads_core
 from .model import VehicleModel, finalize_indices
 
 __all__ = ["ExudynVehicleAdapter", "RotationVectorReset", "wheelset_states_core",
-           "rotvec_matrix_core", "rotvec_wrap_core", "joint_error_core", "generalized_loads_core"]
+           "rotvec_matrix_core", "rotvec_wrap_core", "joint_error_core", "generalized_loads_core",
+           "applied_loads_core"]
 
 
 @numba.njit(cache=True)
@@ -120,6 +122,26 @@ def generalized_loads_core(base, F, corr, drive, out, torque):
             torque[i, a] = F[i, 3 + a] + corr[i, 3 + a]
     for a in range(3):
         out[6 * m + a] += drive[a]
+
+
+@numba.njit(cache=True)
+def applied_loads_core(base, F, drive, out, torque, cancel, A, K, D, off, pos, vel, omega,
+                       corr):
+    """The applied loads of one iterate in one call (numba): with ``cancel``, ``corr`` the
+    forces that cancel the contact Jacobian's connectors at the wheelset states
+    (:func:`railexu.vehicle.jacobian.connector_loads_core` of ``A, K, D, off, pos, vel,
+    omega``), then :func:`generalized_loads_core` of ``base, F, corr, drive``.
+
+    Parameters
+    ----------
+    base, F, drive, out, torque : as :func:`generalized_loads_core` [N, N m]
+    cancel : bool, compute ``corr`` (False: ``corr`` as it is, zeros without connectors)
+    A, K, D, off, pos, vel, omega : as :func:`railexu.vehicle.jacobian.connector_loads_core`
+    corr : ndarray (m, 6), the cancelling force and torque [N, N m] (output with ``cancel``)
+    """
+    if cancel:
+        connector_loads_core(A, K, D, off, pos, vel, omega, corr)
+    generalized_loads_core(base, F, corr, drive, out, torque)
 
 
 @numba.njit(cache=True)
@@ -251,6 +273,9 @@ class ExudynVehicleAdapter:
         self._accepted = None   # (q, q_t) of the step being accepted, during PostNewton
         self.cb_ref = np.array([m.mbs.GetNode(nd)["referenceCoordinates"]
                                 for nd in m.nodes["carbody"]], float)
+        #: ``(j, p_ref)``: the leading car body's first coordinate in ``q`` and its reference
+        #: position [m] (:meth:`carbody_translation` of coach 0 is ``p_ref + q[j:j+3]``)
+        self.carbody_args = (int(self.cb_idx[0]), np.ascontiguousarray(self.cb_ref[0, :3]))
         self._ab_idx = m.all_coord_index["axlebox"].astype(np.int64)
         self._ab_ref = np.array([m.mbs.GetNode(nd)["referenceCoordinates"]
                                  for nd in m.nodes["axlebox"]], float)
@@ -342,13 +367,17 @@ class ExudynVehicleAdapter:
             (columns 0:3, 3:6)
         drive : ndarray (3,) or None, global drive force on the leading car body [N]
         """
-        corr = self._no_corr
-        if self.jacobian is not None:
-            self._F, self._drive = F[:, 0:6].copy(), drive
-            corr = self.jacobian.correction(self.ws_pos, self.ws_vel, self.ws_omega)
         m = self.model
-        generalized_loads_core(m.load_base, F, corr, self._no_drive if drive is None else drive,
-                               self._gen, self._torque)
+        jac = self.jacobian
+        if jac is not None:
+            self._F, self._drive = F[:, 0:6].copy(), drive
+            applied_loads_core(m.load_base, F, self._no_drive if drive is None else drive,
+                               self._gen, self._torque, True, jac.A, jac.K, jac.D, jac.off,
+                               self.ws_pos, self.ws_vel, self.ws_omega, jac.correction_array)
+        else:
+            generalized_loads_core(m.load_base, F, self._no_corr,
+                                   self._no_drive if drive is None else drive, self._gen,
+                                   self._torque)
         self._set(m.load_object, "forceVector", self._gen)
         st = self._set_load
         # Python lists convert faster than numpy rows

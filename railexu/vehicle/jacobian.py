@@ -233,6 +233,11 @@ class ContactJacobian:
         self._s_frame = float(np.asarray(s_ws, float)[0])
         self.n_frame_updates += 1
 
+    @property
+    def correction_array(self) -> np.ndarray:
+        """The array :meth:`correction` fills and returns, ``(n, 6)`` [N, N m]."""
+        return self._corr
+
     def correction(self, ws_pos, ws_vel, ws_omega) -> np.ndarray:
         """Force and torque ``(n, 6)`` [N, N m] to ADD to the wheelset loads so that the
         connectors' forces at the wheelset states ``ws_pos, ws_vel, ws_omega (n, 3)`` (global;
