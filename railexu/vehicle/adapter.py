@@ -7,10 +7,8 @@ nothing of rails, contact or recording. It installs
   ``coupler.on_iterate(adapter, t, newton_it, q, q_t)``;
 * ``PostNewton`` (once per converged step): ``coupler.on_accept(adapter, t, q, q_t)``;
 * ``PreStep``: the rotation-vector resets of the wheelsets (:class:`RotationVectorReset`),
-  the start of the step of the contact Jacobian's connectors (if any; where their offsets,
-  frames, stiffness or damping changed, the last contact loads are written again with the
-  cancellation of the new connectors), then ``coupler.keep_going`` (False stops the solver
-  cleanly).
+  the start of the step of the contact Jacobian's connectors (if any), then
+  ``coupler.keep_going`` (False stops the solver cleanly).
 
 With a :class:`~railexu.vehicle.jacobian.ContactJacobian` the contact's stiffness and damping
 enter Exudyn's iteration matrix through per-wheelset connectors whose force
@@ -330,11 +328,8 @@ class ExudynVehicleAdapter:
             t0 = time.perf_counter()
             sd = self._sd
             self.wheelset_states(sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t())
-            jac = self.jacobian
-            jac.start_step(self.ws_pos, self.ws_rot, self.coupler.s_ws)
-            if jac.changed:
-                # new offsets, frames or stiffness: the last contact force, cancelled anew
-                self.write_loads(self._F, self._drive)
+            self.jacobian.start_step(self.ws_pos, self.ws_rot, self.coupler.s_ws)
+            self.write_loads(self._F, self._drive)  # the last contact force, new offsets
             self.callback_time += time.perf_counter() - t0
         return self.coupler.keep_going
 
@@ -376,7 +371,6 @@ class ExudynVehicleAdapter:
         jac = self.jacobian
         if jac is not None:
             self._F, self._drive = F[:, 0:6].copy(), drive
-            jac.changed = False
             applied_loads_core(m.load_base, F, self._no_drive if drive is None else drive,
                                self._gen, self._torque, True, jac.A, jac.K, jac.D, jac.off,
                                self.ws_pos, self.ws_vel, self.ws_omega, jac.correction_array)

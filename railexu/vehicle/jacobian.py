@@ -129,9 +129,6 @@ class ContactJacobian:
         self.reset_distance = float(reset_distance)
         self._s_reset = None
         self.n_resets = 0
-        #: True once the connectors' offsets, frames, stiffness or damping changed since the
-        #: vehicle adapter last wrote the loads that cancel them (it clears the flag)
-        self.changed = True
         mbs = model.mbs
         n = len(model.ws_markers)
         self.mbs = mbs
@@ -177,7 +174,6 @@ class ContactJacobian:
         """
         K_global = np.asarray(K_global, float)
         D_global = np.asarray(D_global, float)
-        self.changed = True
         n = self.n_wheelsets
         if K_global.shape != (n, 3, 3) or D_global.shape != (n, 6, 6):
             raise ParameterError(f"K_global, D_global have shapes {K_global.shape}, {D_global.shape}: "
@@ -214,7 +210,6 @@ class ContactJacobian:
             return
         self._s_reset = s0
         self.n_resets += 1
-        self.changed = True
         for i, o in enumerate(self.objects):
             d = self.A[i].T @ ws_pos[i]
             self.off[i] = d
