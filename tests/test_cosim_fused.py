@@ -16,7 +16,9 @@ import pytest
 from railexu.cosim.coupler import Coupler
 from railexu.cosim.flexible import FlexibleRails
 from railexu.cosim.interfaces import WheelLayout
+from railexu.cosim.irregular import IrregularRails
 from railexu.cosim.shared import SharedWheelContact
+from railexu.geometry.defects import DippedJoint
 from railexu.geometry import Alignment, RailLayout, TrackGeometry
 from railexu.track import TrackModel, TrackParameters
 from railexu.vehicle.adapter import wheelset_states_core
@@ -137,8 +139,9 @@ def test_fused_evaluation_equals_the_parts_one_by_one(setting, background):
 
 
 def test_parts_without_a_compiled_form_are_evaluated_one_by_one(setting):
-    """A contact without the shared job (a plain contact adapter) or rails without the
-    section state (rigid rails) leave the coupler on the evaluation part by part."""
+    """A contact without the shared job (a plain contact adapter) or rails that wrap the
+    flexible rails (irregular rails with a dipped joint) leave the coupler on the evaluation
+    part by part, on the rails' own sections."""
     geo, model = setting
     p = VehicleParameters.default()
     rails = _rails(setting, False)
@@ -152,3 +155,15 @@ def test_parts_without_a_compiled_form_are_evaluated_one_by_one(setting):
     coup.evaluate(veh, np.zeros(24), qt, 0.0)
     assert coup._fused is None
     assert np.count_nonzero(coup.out_wheel[:, 2]) == 8
+    # irregular rails forward the flexible rails' attributes, but their sections differ
+    irr = IrregularRails(rails, defects=[DippedJoint(s0=28.0, total_angle=0.02, length=1.0)])
+    plain = SharedWheelContact.alone(default_wheel_contact(geo, p, n_wheelsets=4))
+    coup = Coupler(irr, plain, geo.alignment.kernel_data, WheelLayout(4), S_WS, 2e-4,
+                   drive=None, limits=None)
+    coup.evaluate(veh, np.zeros(24), qt, 0.0)
+    assert coup._fused is None
+    sides = np.tile([0, 1], 4)
+    sec = irr.sections(sides, coup.kin.s_wheel)
+    assert np.asarray(coup.rail_state[0]).tobytes() == sec[0].tobytes()
+    dip = rails.sections(sides, coup.kin.s_wheel)[0][:, 2] - sec[0][:, 2]
+    assert dip[2:4].min() > 2e-3                     # the wheels of wheelset 2 in the dip

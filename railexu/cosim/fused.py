@@ -204,9 +204,12 @@ class FusedEvaluation:
     @classmethod
     def of(cls, coupler, vehicle) -> "FusedEvaluation | None":
         """The fused evaluation of ``coupler`` with ``vehicle``, or None if the vehicle, the
-        rails or the contact has no compiled form (module docstring)."""
+        rails or the contact has no compiled form (module docstring; rails that wrap others,
+        :class:`railexu.cosim.irregular.IrregularRails`, have none)."""
+        # the rails' class must define the section state: a wrapper that forwards attributes
+        # to the rails it wraps (irregular rails) changes the sections and has no compiled form
         if (getattr(vehicle, "state_args", None) is None
-                or not hasattr(coupler.rails, "section_state")
+                or not hasattr(type(coupler.rails), "section_state")
                 or not isinstance(coupler.contact, SharedWheelContact)):
             return None
         return cls(coupler, vehicle)
