@@ -105,9 +105,9 @@ def iterate_finish_core(job, relax, result):  # pragma: no cover - compiled
         (the contact's outputs ``out_reg`` and ``out_wheel`` are its last two)
     relax : float, ``< 1`` blends the new contact result with the previous one,
         ``F = F_prev + relax (F_new - F_prev)`` [-]
-    result : tuple ``(c_qyx (n, 3), c_n_active (n,), out_wheel (n, 12), qyx (n, 3),
-        n_active (n,))``: the contact's per-wheel sums [N] and loaded points (outputs), and
-        the coupler's arrays of :func:`relaxed_update_core`
+    result : tuple of five arrays: the contact's per-wheel sums ``c_qyx`` (n, 3) [N] and
+        loaded points ``c_n_active`` (n,) (outputs), and the coupler's ``out_wheel`` (n, 12),
+        ``qyx`` (n, 3) and ``n_active`` (n,) of :func:`relaxed_update_core`
     """
     (_pi, _ss, _e0, _r0, _ch, _ns, _FK, _nFK, _FC, _TK, _nTK, _TC, _RK, _nRK, _RC, _RS, _nRS,
      _wp, _wr, _wv, _ww, _rp, _rf, _rv, _rw, _st, _par, _kt, _mr, _ctl, _scan, _det, _recs,
