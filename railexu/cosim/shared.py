@@ -244,7 +244,8 @@ class SharedWheelContact(RailexuWheelContact):
     def _run(self, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_frame, rail_vel,
              rail_omega) -> None:
         self.finish(shared_evaluate_core(self.cctl, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos,
-                                         rail_frame, rail_vel, rail_omega, self.job, _SPIN))
+                                         rail_frame, rail_vel, rail_omega, self.job,
+                                         self.max_spin))
 
     def finish(self, n: int) -> None:
         """Complete an evaluation posted by :func:`post_evaluation_core` (or
@@ -258,7 +259,7 @@ class SharedWheelContact(RailexuWheelContact):
         """
         if n < 0:
             n = -n - 1
-            while not wait_finished_core(self.cctl, _SPIN):
+            while not wait_finished_core(self.cctl, self.max_spin):
                 alive = self.worker_alive
                 if alive is not None and not alive():
                     raise RuntimeError("the background thread ended during a shared contact "

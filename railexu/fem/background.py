@@ -51,6 +51,13 @@ CTL_SIZE = 4
 MAX_IDLE = 1_000_000
 
 
+def _int64_slot(arr, idx, *values) -> bool:
+    """True for the types of an int64 array, an integer index and integer values (the
+    operands of the atomic intrinsics below)."""
+    return (isinstance(arr, types.Array) and arr.dtype == types.int64
+            and all(isinstance(x, types.Integer) for x in (idx, *values)))
+
+
 def _item_pointer(context, builder, aryty, ary, idx):
     a = context.make_array(aryty)(context, builder, value=ary)
     return cgutils.get_item_pointer(context, builder, aryty, a, [idx], wraparound=False)
@@ -59,8 +66,7 @@ def _item_pointer(context, builder, aryty, ary, idx):
 @intrinsic
 def load_acquire(typingctx, arr, idx):
     """``arr[idx]`` as an atomic load with acquire ordering (``arr``: int64 array)."""
-    if not (isinstance(arr, types.Array) and arr.dtype == types.int64
-            and isinstance(idx, types.Integer)):
+    if not _int64_slot(arr, idx):
         return None
     sig = types.int64(arr, idx)
 
@@ -74,8 +80,7 @@ def load_acquire(typingctx, arr, idx):
 @intrinsic
 def store_release(typingctx, arr, idx, val):
     """``arr[idx] = val`` as an atomic store with release ordering (``arr``: int64 array)."""
-    if not (isinstance(arr, types.Array) and arr.dtype == types.int64
-            and isinstance(idx, types.Integer) and isinstance(val, types.Integer)):
+    if not _int64_slot(arr, idx, val):
         return None
     sig = types.void(arr, idx, val)
 
@@ -92,8 +97,7 @@ def store_release(typingctx, arr, idx, val):
 def fetch_add(typingctx, arr, idx, val):
     """``arr[idx] += val`` as one atomic read-modify-write with acquire-release ordering
     (``arr``: int64 array); returns the value before the addition."""
-    if not (isinstance(arr, types.Array) and arr.dtype == types.int64
-            and isinstance(idx, types.Integer) and isinstance(val, types.Integer)):
+    if not _int64_slot(arr, idx, val):
         return None
     sig = types.int64(arr, idx, val)
 
@@ -111,9 +115,7 @@ def compare_exchange(typingctx, arr, idx, expected, new):
     return False (acquire-release ordering on success, acquire on failure; ``arr``: int64
     array). A thread that claims work items by advancing a shared counter with it never
     claims an item twice."""
-    if not (isinstance(arr, types.Array) and arr.dtype == types.int64
-            and isinstance(idx, types.Integer) and isinstance(expected, types.Integer)
-            and isinstance(new, types.Integer)):
+    if not _int64_slot(arr, idx, expected, new):
         return None
     sig = types.boolean(arr, idx, expected, new)
 

@@ -125,22 +125,19 @@ def generalized_loads_core(base, F, corr, drive, out, torque):
 
 
 @numba.njit(cache=True)
-def applied_loads_core(base, F, drive, out, torque, cancel, A, K, D, off, pos, vel, omega,
-                       corr):
-    """The applied loads of one iterate in one call (numba): with ``cancel``, ``corr`` the
-    forces that cancel the contact Jacobian's connectors at the wheelset states
+def applied_loads_core(base, F, drive, out, torque, A, K, D, off, pos, vel, omega, corr):
+    """The applied loads of one iterate with the contact Jacobian's connectors in one call
+    (numba): ``corr``, the forces that cancel the connectors at the wheelset states
     (:func:`railexu.vehicle.jacobian.connector_loads_core` of ``A, K, D, off, pos, vel,
     omega``), then :func:`generalized_loads_core` of ``base, F, corr, drive``.
 
     Parameters
     ----------
     base, F, drive, out, torque : as :func:`generalized_loads_core` [N, N m]
-    cancel : bool, compute ``corr`` (False: ``corr`` as it is, zeros without connectors)
     A, K, D, off, pos, vel, omega : as :func:`railexu.vehicle.jacobian.connector_loads_core`
-    corr : ndarray (m, 6), the cancelling force and torque [N, N m] (output with ``cancel``)
+    corr : ndarray (m, 6), output: the cancelling force and torque [N, N m]
     """
-    if cancel:
-        connector_loads_core(A, K, D, off, pos, vel, omega, corr)
+    connector_loads_core(A, K, D, off, pos, vel, omega, corr)
     generalized_loads_core(base, F, corr, drive, out, torque)
 
 
@@ -372,7 +369,7 @@ class ExudynVehicleAdapter:
         if jac is not None:
             self._F, self._drive = F[:, 0:6].copy(), drive
             applied_loads_core(m.load_base, F, self._no_drive if drive is None else drive,
-                               self._gen, self._torque, True, jac.A, jac.K, jac.D, jac.off,
+                               self._gen, self._torque, jac.A, jac.K, jac.D, jac.off,
                                self.ws_pos, self.ws_vel, self.ws_omega, jac.correction_array)
         else:
             generalized_loads_core(m.load_base, F, self._no_corr,
