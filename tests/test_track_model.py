@@ -269,3 +269,44 @@ def test_track_step_sparse_equals_dense():
         b.integ.step(f)
     np.testing.assert_allclose(a.integ.u, b.integ.u, rtol=0, atol=1e-15)
     np.testing.assert_allclose(a.integ.v, b.integ.v, rtol=0, atol=1e-12)
+
+
+def test_track_loads_in_one_call_equal_the_checked_path():
+    """The background step's loads written in one compiled call (``track_loads_core``, the
+    path of ``FlexibleRails.advance`` between window moves) are the (dof, value) pairs of
+    ``TrackModel.loads_sparse`` in the window's numbering; near the window's end, or off the
+    track, the call declines (-1); the track steps bit for bit as the inline (checked) path."""
+    from railexu.cosim.flexible import FlexibleRails, track_loads_core
+    from railexu.cosim.interfaces import RailLoads
+    tg = TrackGeometry.case_study()
+    m = TrackModel.build(tg, None, "C1", 160.0, 220.0)
+    sides = np.array([0, 1, 0, 1])
+    s = np.array([185.0, 185.0, 187.5, 187.5])
+    rng = np.random.default_rng(3)
+    F = np.tile([0.0, 2e3, -7e4], (4, 1)) + rng.normal(size=(4, 3)) * 1e2
+    Mo = np.tile([10.0, 0.0, 50.0], (4, 1))
+    a, b = FlexibleRails(m, 2e-4, background=True), FlexibleRails(m, 2e-4, background=False)
+    for r in (a, b):
+        r.static_equilibrium(sides, s, F, Mo)
+    for k in range(6):
+        s_k = s + 0.006 * (k + 1)
+        for r in (a, b):
+            r.advance(2e-4 * (k + 1), RailLoads(t=2e-4 * (k + 1), sides=sides, s=s_k, force=F,
+                                                moment=Mo))
+    assert a.integ.load_buffers() is not None and b.integ.load_buffers() is None
+    for x, y in ((a.integ.u, b.integ.u), (a.integ.v, b.integ.v), (a.integ.a, b.integ.a)):
+        assert x.tobytes() == y.tobytes()
+    # the call itself against the checked path's pairs
+    a.integ.wait()
+    i0, i1 = a.integ.window
+    lo, hi = a._win_s
+    f_idx, f_val = np.zeros(i1 - i0, np.int64), np.zeros(i1 - i0)
+    args = (sides, s_k, F, Mo, lo, hi, a.margin, m.s_lo, m.s_hi, i0, i1, f_idx, f_val)
+    n = track_loads_core(*m.section_tables, *args)
+    idx, val = m.loads_sparse(sides, s_k, F, Mo)
+    assert n == idx.size > 0
+    assert np.array_equal(f_idx[:n], idx - i0) and f_val[:n].tobytes() == val.tobytes()
+    for s_bad in (hi - a.margin + 0.01, lo + a.margin - 0.01):
+        s2 = s_k.copy()
+        s2[1] = s_bad
+        assert track_loads_core(*m.section_tables, sides, s2, *args[2:]) == -1

@@ -106,6 +106,7 @@ __all__ = [
     "O_C23", "O_FLAGS", "O_NORMAL", "O_V",
     "FLAG_KALKER_CLIPPED", "FLAG_LOW_SPEED", "FLAG_HERTZ_FAILED", "FLAG_CURVATURE_LIMITED",
     "evaluate_wheel_core", "evaluate_wheels_core", "evaluate_wheel_of_core", "flange_normal_force",
+    "flange_normal_force_core",
     "scan_mode",
     "MODE_SCAN", "MODE_LOCAL", "MODE_AUTO", "RESCAN_FRACTION", "RESCAN_MAX_STEPS",
     "RESCAN_PROFILE_LEVER", "SCAN_N",
@@ -829,7 +830,15 @@ class WheelContactResult:
 
 
 @numba.njit(cache=True)
-def _flange_normal_force_core(out_reg, out):  # pragma: no cover - compiled
+def flange_normal_force_core(out_reg, out):  # pragma: no cover - compiled
+    """Normal force of the loaded contact points on the flange part of the wheel profile, per
+    wheel (numba; :func:`flange_normal_force` for arrays of any leading shape).
+
+    Parameters
+    ----------
+    out_reg : ndarray (n_wheels, n_points, OUT), contact-point outputs (O_* indices)
+    out : ndarray (n_wheels,), output [N]
+    """
     for w in range(out_reg.shape[0]):
         f = 0.0
         for r in range(out_reg.shape[1]):
@@ -853,7 +862,7 @@ def flange_normal_force(out_reg: np.ndarray) -> np.ndarray:
     lead = out_reg.shape[:-2]
     flat = np.ascontiguousarray(out_reg.reshape((-1,) + out_reg.shape[-2:]))
     out = np.empty(flat.shape[0])
-    _flange_normal_force_core(flat, out)
+    flange_normal_force_core(flat, out)
     return out.reshape(lead)
 
 

@@ -38,7 +38,6 @@ a vehicle of its own (no Exudyn needed).
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numba
@@ -49,7 +48,7 @@ from ..case import REUSE_DV, REUSE_DV_MAX, REUSE_DX, REUSE_DX_MAX
 from .fused import FusedEvaluation, relaxed_update_core, wheel_states_core
 from .interfaces import RailLoads, RailState, StepRecord, WheelLayout
 from .kinematics import WheelKinematics
-from .monitor import InstabilityLimits, InstabilityMonitor
+from .monitor import InstabilityLimits, InstabilityMonitor, all_finite_core
 
 __all__ = ["Coupler", "NewtonRelaxation", "IterateReuse", "ClockError",
            "nominal_point_motion_core", "wheelset_loads_core"]
@@ -483,8 +482,7 @@ class Coupler:
             loads=loads,
             drive_force=self.drive.force_value if self.drive is not None else 0.0,
             coupler_force=vehicle.coupler_forces(),
-            # all coordinates finite iff their sum is (an overflow needs coordinates of 1e308)
-            finite=math.isfinite(np.asarray(q, float).sum()), vehicle=vehicle)
+            finite=all_finite_core(np.asarray(q, float)), vehicle=vehicle)
         self.monitor(rec)
         for r in self.recorders:
             r(rec)

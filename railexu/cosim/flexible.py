@@ -48,15 +48,55 @@ from __future__ import annotations
 
 import time
 
+import numba
 import numpy as np
 
 from .._validate import ParameterError, check_choice, check_positive
 from ..case import RAIL_PREDICTORS
 from ..fem.solvers import static_solve
-from ..fem.window import WindowedNewmark
-from ..track.model import TrackModel
+from ..fem.window import WindowedNewmark, window_dof_core
+from ..track.model import TrackModel, loads_sparse_core
 
-__all__ = ["FlexibleRails"]
+__all__ = ["FlexibleRails", "track_loads_core"]
+
+
+@numba.njit(cache=True)
+def track_loads_core(tab, dofs, side_s0, side_off, side_cnt, sides, s, force, moment, lo, hi,
+                     margin, s_lo, s_hi, i0, i1, f_idx, f_val):  # pragma: no cover - compiled
+    """The accepted loads of a step into a background track step's load buffers, in one call
+    (numba): returns their number ``m`` (``f_idx[:m]``, the dof in the numbering of the
+    window ``[i0, i1)``, :func:`railexu.fem.window.window_dof_core`; ``f_val[:m]``, the values
+    of :func:`railexu.track.model.loads_sparse_core` [N, N m]), or -1 when a wheel's arc
+    length needs a window move (closer than ``margin`` to the window's ends ``lo``, ``hi``)
+    or lies outside the track ``[s_lo, s_hi]`` [m], or a dof outside the window (the buffers
+    are then undefined and the caller takes the checked path).
+
+    Parameters
+    ----------
+    tab, dofs, side_s0, side_off, side_cnt : the track's rail interpolation tables
+        (:attr:`railexu.track.model.TrackModel.section_tables`)
+    sides : ndarray (k,) int64, 0 left / 1 right
+    s : ndarray (k,), arc lengths of the loaded sections [m]
+    force, moment : ndarray (k, 3), global force [N] and moment [N m] on the sections
+    lo, hi, margin, s_lo, s_hi : float, the window's ends, the margin, the track's ends [m]
+    i0, i1 : int, the window's dof range
+    f_idx, f_val : outputs, the background step's load buffers (>= 18 k entries)
+    """
+    if 18 * s.size > f_idx.size:
+        return -1
+    s_min = s[0]
+    s_max = s[0]
+    for q in range(1, s.size):
+        s_min = min(s_min, s[q])
+        s_max = max(s_max, s[q])
+    if s_min - margin < lo or s_max + margin > hi or s_min < s_lo or s_max > s_hi:
+        return -1
+    m = loads_sparse_core(tab, dofs, side_s0, side_off, side_cnt, sides, s, force, moment,
+                          f_idx, f_val)
+    if not window_dof_core(f_idx[:m], i0, i1, f_idx[:m]):
+        return -1
+    return m
+
 
 
 class FlexibleRails:
@@ -255,6 +295,26 @@ class FlexibleRails:
         self._sync()
         t0 = time.perf_counter()
         s = loads.s
+        integ = self.integ
+        bufs = integ.load_buffers() if self.background else None
+        if bufs is not None:
+            # the loads straight into the background step's buffers, in one compiled call
+            # (the same kernels as the checked path below; -1 sends a window move, a wheel
+            # off the track or a dof outside the window there)
+            integ.wait()
+            i0, i1 = integ.window
+            lo, hi = self._win_s
+            m = track_loads_core(*self.track.section_tables, loads.sides, s, loads.force,
+                                 loads.moment, lo, hi, self.margin, self.track.s_lo,
+                                 self.track.s_hi, i0, i1, *bufs)
+            if m >= 0:
+                if self.predictor != "none":
+                    self._u_prev[i0:i1] = self._u[i0:i1]
+                integ.post_loaded(m)
+                self.n_track_steps += 1
+                self._pending = False
+                self.track_seconds += time.perf_counter() - t0
+                return
         s_min, s_max = float(s.min()), float(s.max())
         lo, hi = self._win_s
         moved = False

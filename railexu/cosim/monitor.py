@@ -13,18 +13,33 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numba
 import numpy as np
 
 from .._validate import check_positive
 
-__all__ = ["InstabilityLimits", "InstabilityMonitor", "SimulationError", "wheel_checks_core"]
+__all__ = ["InstabilityLimits", "InstabilityMonitor", "SimulationError", "wheel_checks_core",
+           "all_finite_core"]
+
+
+@numba.njit(cache=True)
+def all_finite_core(x):  # pragma: no cover - compiled
+    """True when every entry of ``x`` (ndarray (n,)) is finite (numba)."""
+    for v in x:
+        if not math.isfinite(v):
+            return False
+    return True
 
 
 @numba.njit(cache=True)
 def wheel_checks_core(wheel_pos, rail_pos, rail_frame, crown_height, r0, n_active, dt,
-                      lift_time, max_rise, max_lift_time, rise):  # pragma: no cover - compiled
-    """Rise and lift time of every wheel; returns the first wheel beyond a limit, or -1.
+                      lift_time, max_rise, max_lift_time, rise, y_ws,
+                      max_lateral):  # pragma: no cover - compiled
+    """Rise and lift time of every wheel, lateral offset of every wheelset; returns the first
+    wheel ``k`` beyond a limit of rise or lift time, else ``n + i`` for the first wheelset
+    ``i`` beyond the lateral limit (``n`` wheels), else -1.
 
     Parameters
     ----------
@@ -39,6 +54,8 @@ def wheel_checks_core(wheel_pos, rail_pos, rail_frame, crown_height, r0, n_activ
     max_rise, max_lift_time : float, limits [m, s]
     rise : ndarray (n,), output: rise of the tape circle above the crown along zeta, minus
         ``r0`` [m]
+    y_ws : ndarray (n_ws,), lateral offsets of the wheelsets from the centreline [m]
+    max_lateral : float, limit of ``|y_ws|`` [m]
     """
     first = -1
     for k in range(wheel_pos.shape[0]):
@@ -53,6 +70,10 @@ def wheel_checks_core(wheel_pos, rail_pos, rail_frame, crown_height, r0, n_activ
             lift_time[k] = 0.0
         if first < 0 and (rise[k] > max_rise or lift_time[k] > max_lift_time):
             first = k
+    if first < 0:
+        for i in range(y_ws.shape[0]):
+            if abs(y_ws[i]) > max_lateral:
+                return wheel_pos.shape[0] + i
     return first
 
 
@@ -127,10 +148,11 @@ class InstabilityMonitor:
             return
         rp, rf = rec.rail[0], rec.rail[1]
         rise = self._rise
-        k = wheel_checks_core(rec.wheel_pos, rp, rf, self.crown_height, self.r0,
-                              np.asarray(rec.n_active, np.int64), dt, self._lift_time,
-                              lim.max_rise, lim.max_lift_time, rise)
-        if k >= 0:
+        n = rise.shape[0]
+        k = wheel_checks_core(rec.wheel_pos, rp, rf, self.crown_height, self.r0, rec.n_active,
+                              dt, self._lift_time, lim.max_rise, lim.max_lift_time, rise,
+                              rec.y_ws, lim.max_lateral)
+        if 0 <= k < n:
             i, sd = divmod(int(k), 2)
             if rise[k] > lim.max_rise:
                 self.stop_reason = (
@@ -143,7 +165,8 @@ class InstabilityMonitor:
                     f"contact for {self._lift_time[k]:.3f} s (limit {lim.max_lift_time} s) "
                     f"at t = {t:.4f} s")
             return
-        for i in np.flatnonzero(np.abs(rec.y_ws) > lim.max_lateral):
+        if k >= n:
+            i = k - n
             self.stop_reason = (
                 f"derailment: wheelset {i+1} lateral offset {rec.y_ws[i]*1e3:.1f} mm beyond "
                 f"+-{lim.max_lateral*1e3:.0f} mm at t = {t:.4f} s, s = {rec.s_ws[i]:.2f} m")

@@ -31,7 +31,7 @@ from .background import (ARG, DONE, POSTED, BackgroundWorker, idle_or_exit, load
 from .solvers import Newmark, _ldl_finish_core, _ldl_history_part
 
 __all__ = ["WindowedNewmark", "track_history_part", "track_finish_job", "serve_track_step",
-           "HISTORY_CHUNKS"]
+           "window_dof_core", "HISTORY_CHUNKS"]
 
 #: pieces of each pass of a track step's history (:func:`track_history_part`, a few us each):
 #: a worker loop may serve other jobs between two of them
@@ -39,9 +39,9 @@ HISTORY_CHUNKS = 24
 
 
 @numba.njit(cache=True)
-def _window_dof_core(idx, i0, i1, out):  # pragma: no cover - compiled
-    """``out[:m] = idx - i0`` (the window's numbering); False (``out`` undefined) when a dof
-    lies outside ``[i0, i1)``."""
+def window_dof_core(idx, i0, i1, out):  # pragma: no cover - compiled
+    """``out[:m] = idx - i0`` (the window's numbering of the ``m = idx.size`` dof; ``out`` may
+    be ``idx``); False (``out`` undefined) when a dof lies outside ``[i0, i1)`` (numba)."""
     for k in range(idx.size):
         if idx[k] < i0 or idx[k] >= i1:
             return False
@@ -379,15 +379,35 @@ class WindowedNewmark:
             self._bg = _BackgroundStep(w, self._f_couple, self._u, self._v, self._a, i0,
                                        *self._loop)
         loc = self._bg.f_idx if background else np.empty(idx.size, np.int64)
-        if not _window_dof_core(idx, i0, i1, loc):
+        if not window_dof_core(idx, i0, i1, loc):
             raise ParameterError(f"load outside the active window ({i0}, {i1}): move the window first")
         if not background:
             w.step_split(self._f_couple, loc, values)
             self._write_back()
             return
+        self._bg.f_val[:idx.size] = values
+        self.post_loaded(idx.size)
+
+    def load_buffers(self):
+        """``(f_idx, f_val)``: the background step's load buffers (room for one entry per
+        window dof), or None before the first background step (:meth:`step_sparse` with
+        ``wait=False`` starts it). A caller that writes a step's ``m`` loads there itself, the
+        dof in the window's numbering (:func:`window_dof_core`) and their values [N, N m],
+        after :meth:`wait`, posts the step with :meth:`post_loaded`."""
         bg = self._bg
-        bg.f_val[:idx.size] = values
-        bg.worker.ctl[ARG] = idx.size
+        return None if bg is None else (bg.f_idx, bg.f_val)
+
+    def post_loaded(self, m: int) -> None:
+        """Run the next step in the background with the ``m`` loads the caller wrote into
+        :meth:`load_buffers` (what :meth:`step_sparse` does after writing them).
+
+        Parameters
+        ----------
+        m : int, number of loads in the buffers
+        """
+        bg = self._bg
+        w = self._w
+        bg.worker.ctl[ARG] = m
         bg.worker.post()
         w.t += w.dt
         w.n_steps += 1

@@ -54,7 +54,7 @@ from ..geometry.layout import TrackGeometry
 from .mesh import DEFAULT_RAIL_MODEL, RailModel, TrackMesh, build_mesh
 from .parameters import TrackParameters
 
-__all__ = ["TrackModel", "RailSection", "rail_sections_core"]
+__all__ = ["TrackModel", "RailSection", "rail_sections_core", "loads_sparse_core"]
 
 # float table layout per rail element: node count, end stations, then at the four
 # table points x_j = 0, 1/3, 2/3, 1 the reference position (3), the zeta hint (3)
@@ -186,9 +186,21 @@ def rail_sections_core(tab, dofs, side_s0, side_off, side_cnt, sides, s, u, v, p
 
 
 @numba.njit(cache=True)
-def _loads_sparse(tab, dofs, side_s0, side_off, side_cnt, sides, s, forces, moments, idx, val):
-    """Nodal equivalents ``H(s)^T [f; n]`` of section loads (eq. 16) as (dof, value) pairs;
-    returns their number (the first ``6 nn`` entries per load; repeats are not merged)."""
+def loads_sparse_core(tab, dofs, side_s0, side_off, side_cnt, sides, s, forces, moments, idx,
+                      val):
+    """Nodal equivalents ``H(s)^T [f; n]`` of section loads (numba; paper eq. 16) as (dof,
+    value) pairs: the kernel of :meth:`TrackModel.loads_sparse`; returns their number ``m``
+    (the first ``6 nn`` entries per load; repeats are not merged).
+
+    Parameters
+    ----------
+    tab, dofs, side_s0, side_off, side_cnt : the rail interpolation tables of the track
+        (:attr:`TrackModel.section_tables`)
+    sides : ndarray (k,) int64, 0 left / 1 right
+    s : ndarray (k,), centreline arc lengths [m]
+    forces, moments : ndarray (k, 3), global forces [N] and moments [N m] on the sections
+    idx, val : outputs (>= 18 k,), free-dof indices and values [N, N m] (the first ``m``)
+    """
     H = np.zeros((6, 18))
     r0 = np.zeros(3)
     A0 = np.zeros((3, 3))
@@ -475,7 +487,7 @@ class TrackModel:
             self._check_s(s)
         idx = np.empty(18 * s.size, dtype=np.int64)
         val = np.empty(18 * s.size)
-        m = _loads_sparse(self._tab, self._dofs, self._side_s0, self._side_off, self._side_cnt, sides,
+        m = loads_sparse_core(self._tab, self._dofs, self._side_s0, self._side_off, self._side_cnt, sides,
                           s, forces, moments, idx, val)
         return idx[:m], val[:m]
 

@@ -44,11 +44,14 @@ class RailexuWheelContact:
         nw = contact.n_wheels
         self.qyx = np.zeros((nw, 3))
         self.n_active = np.zeros(nw, np.int64)
+        self._flange = np.zeros(nw)
 
     @property
     def flange_force(self) -> np.ndarray:
-        """Normal force on the flange of each wheel in the last evaluation (n_wheels,) [N]."""
-        return cf.flange_normal_force(self.c.out_reg)
+        """Normal force on the flange of each wheel in the last evaluation (n_wheels,) [N]
+        (a working array, overwritten by the next read)."""
+        cf.flange_normal_force_core(self.c.out_reg, self._flange)
+        return self._flange
 
     @property
     def out_reg(self) -> np.ndarray:
