@@ -212,14 +212,16 @@ class RotationVectorReset:
         self.ref = ref
         self.n_resets = 0
 
-    def __call__(self, sd) -> None:
-        """Reset the rotation vectors in the system data ``sd`` where needed."""
+    def __call__(self, sd) -> np.ndarray:
+        """Reset the rotation vectors in the system data ``sd`` where needed; returns the
+        (current) ODE2 coordinates after the reset."""
         q = sd.GetODE2Coordinates()
         if rotvec_wrap_core(q, self.idx, self.ref) == 0:
-            return
+            return q
         sd.SetODE2Coordinates(q, configuration=exu.ConfigurationType.Current)
         sd.SetODE2Coordinates(q, configuration=exu.ConfigurationType.StartOfStep)
         self.n_resets += 1
+        return q
 
 
 class ExudynVehicleAdapter:
@@ -320,11 +322,10 @@ class ExudynVehicleAdapter:
         return [0.0, -1.0]
 
     def _pre_step(self, mbs, t):
-        self.rotvec_reset(self._sd)
+        q = self.rotvec_reset(self._sd)
         if self.jacobian is not None and self._F is not None:
             t0 = time.perf_counter()
-            sd = self._sd
-            self.wheelset_states(sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t())
+            self.wheelset_states(q, self._sd.GetODE2Coordinates_t())
             self.jacobian.start_step(self.ws_pos, self.ws_rot, self.coupler.s_ws)
             self.write_loads(self._F, self._drive)  # the last contact force, new offsets
             self.callback_time += time.perf_counter() - t0
