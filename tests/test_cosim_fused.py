@@ -21,7 +21,7 @@ from railexu.cosim.shared import SharedWheelContact
 from railexu.geometry.defects import DippedJoint
 from railexu.geometry import Alignment, RailLayout, TrackGeometry
 from railexu.track import TrackModel, TrackParameters
-from railexu.vehicle.adapter import wheelset_states_core
+from railexu.vehicle.adapter import applied_loads_core, wheelset_states_core
 from railexu.vehicle.contact_adapter import default_wheel_contact
 from railexu.vehicle.parameters import VehicleParameters
 
@@ -31,10 +31,27 @@ SPEED = 30.0                                  # [m/s]
 
 class RotVecVehicle:
     """Four free wheelsets as ``NodeRigidBodyRotVecLG`` coordinates (``x = ref + q``,
-    rotation vector ``ref + q``, body-fixed angular velocity in ``q_t``)."""
+    rotation vector ``ref + q``, body-fixed angular velocity in ``q_t``). With ``loads``, the
+    applied loads of the Exudyn adapter with a contact Jacobian (``applied_loads_core`` on
+    connector arrays of seed 5), computed by the vehicle (``write_loads``) or, offered as
+    ``load_args``, in the fused call (``write_applied``)."""
 
-    def __init__(self, ref, compiled: bool):
+    def __init__(self, ref, compiled: bool, loads: bool = False):
         n = ref.shape[0]
+        self.loads = loads
+        self.gen = self.torque = None
+        if loads:
+            rng = np.random.default_rng(5)
+            self._base = rng.normal(size=6 * (n + 1)) * 1e3
+            self._gen = np.zeros(6 * (n + 1))
+            self._torque = np.zeros((n, 3))
+            self._jac = (rng.normal(size=(n, 3, 3)), rng.normal(size=(n, 6, 6)) * 1e7,
+                         rng.normal(size=(n, 6, 6)) * 1e4, rng.normal(size=(n, 3)))
+            self._corr = np.zeros((n, 6))
+            self._keep = np.zeros((n, 6))
+            if compiled:
+                self.load_args = (self._base, self._gen, self._torque, *self._jac, self._corr,
+                                  self._keep)
         self.idx = 6 * np.arange(n, dtype=np.int64)
         self.ref = np.ascontiguousarray(ref)
         self.ws_pos = np.zeros((n, 3))
@@ -51,7 +68,18 @@ class RotVecVehicle:
         return self.ws_pos, self.ws_rot, self.ws_vel, self.ws_omega
 
     def write_loads(self, F, drive=None):
-        self.F = F.copy()
+        if not self.loads:
+            self.F = F.copy()
+            return
+        applied_loads_core(self._base, F, np.zeros(3) if drive is None else drive, self._gen,
+                           self._torque, *self._jac, self.ws_pos, self.ws_vel, self.ws_omega,
+                           self._corr)
+        self.F = F[:, 0:6].copy()
+        self.gen, self.torque = self._gen.copy(), self._torque.copy()
+
+    def write_applied(self, drive=None):
+        self.F = self._keep.copy()
+        self.gen, self.torque = self._gen.copy(), self._torque.copy()
 
 
 @pytest.fixture(scope="module")
@@ -80,8 +108,9 @@ def _reference(geo, rails, r0):
     return ref
 
 
-@pytest.mark.parametrize("background", [False, True])
-def test_fused_evaluation_equals_the_parts_one_by_one(setting, background):
+@pytest.mark.parametrize("background, loads", [(False, False), (True, False), (True, True)])
+def test_fused_evaluation_equals_the_parts_one_by_one(setting, background, loads):
+    """... and with ``loads``, the vehicle's applied loads computed in the same call."""
     geo, model = setting
     p = VehicleParameters.default()
     r0 = p.geometry.wheel_radius
@@ -97,8 +126,8 @@ def test_fused_evaluation_equals_the_parts_one_by_one(setting, background):
         lay = WheelLayout(4)
         fused = Coupler(rails, c_f, cl, lay, S_WS, 2e-4, drive=None, limits=None)
         parts = Coupler(rails, c_g, cl, lay, S_WS, 2e-4, drive=None, limits=None)
-        v_f = RotVecVehicle(ref, compiled=True)
-        v_g = RotVecVehicle(ref, compiled=False)
+        v_f = RotVecVehicle(ref, compiled=True, loads=loads)
+        v_g = RotVecVehicle(ref, compiled=False, loads=loads)
         rng = np.random.default_rng(11)
         qt = np.zeros(24)
         qt[0::6] = SPEED
@@ -119,6 +148,10 @@ def test_fused_evaluation_equals_the_parts_one_by_one(setting, background):
                 assert fused.qyx.tobytes() == parts.qyx.tobytes(), (step, it)
                 assert np.array_equal(fused.n_active, parts.n_active)
                 assert v_f.F.tobytes() == v_g.F.tobytes()
+                if loads:
+                    assert v_f.gen.tobytes() == v_g.gen.tobytes()
+                    assert v_f.torque.tobytes() == v_g.torque.tobytes()
+                    assert np.any(v_f.torque != 0.0) and fused._fused.has_loads
                 for a, b in zip(fused.rail_state, parts.rail_state):
                     assert np.asarray(a).tobytes() == np.asarray(b).tobytes()
                 for name in ("s_ws", "s_wheel", "y_ws", "aoa", "wheel_pos"):

@@ -45,28 +45,14 @@ import numpy as np
 
 from .._validate import ParameterError, check_positive, check_range
 from ..case import REUSE_DV, REUSE_DV_MAX, REUSE_DX, REUSE_DX_MAX
-from .fused import FusedEvaluation, relaxed_update_core, wheel_states_core
+from .fused import (FusedEvaluation, relaxed_update_core, wheel_states_core,
+                    wheelset_loads_core)
 from .interfaces import RailLoads, RailState, StepRecord, WheelLayout
 from .kinematics import WheelKinematics
 from .monitor import InstabilityLimits, InstabilityMonitor, all_finite_core
 
 __all__ = ["Coupler", "NewtonRelaxation", "IterateReuse", "ClockError",
-           "nominal_point_motion_core", "wheelset_loads_core"]
-
-
-@numba.njit(cache=True)
-def wheelset_loads_core(out_wheel, F):
-    """Per wheelset the sum of its two wheels' rows, ``F[i] = out[2 i] + out[2 i + 1]``.
-
-    Parameters
-    ----------
-    out_wheel : ndarray (2 n_wheelsets, 12), per wheel the force [N] and moment [N m] on the
-        wheelset centre and on the rail section (wheel ``2 i + side`` on wheelset ``i``)
-    F : ndarray (n_wheelsets, 12), output
-    """
-    for i in range(F.shape[0]):
-        for a in range(F.shape[1]):
-            F[i, a] = out_wheel[2 * i, a] + out_wheel[2 * i + 1, a]
+           "nominal_point_motion_core"]
 
 
 @numba.njit(cache=True)
@@ -312,8 +298,13 @@ class Coupler:
         fused = self._fused
         if fused is False or (fused is not None and fused.vehicle is not vehicle):
             fused = self._fuse(vehicle)
+        loaded = False
         if fused is not None:
-            fused(q, qt, full, relax)
+            # with the vehicle's applied loads in the same call where the vehicle offers them
+            # (the drive is sampled first: it depends on the vehicle's state only)
+            with_loads = write and fused.has_loads and self.external_loads is None
+            drive = self._drive_sample(vehicle, q, qt, t) if with_loads else None
+            loaded = fused(q, qt, full, relax, self._F_ws, drive, with_loads)
         else:
             if states is None:
                 states = vehicle.wheelset_states(q, qt)
@@ -327,8 +318,10 @@ class Coupler:
             relaxed_update_core(out_wheel, qyx, n_act, float(relax), self.out_wheel, self.qyx,
                                 self.n_active)
         self.n_eval += 1
-        if write:
-            self.write_loads(vehicle, q, qt, t)
+        if loaded:
+            vehicle.write_applied(drive)
+        elif write:
+            self.write_loads(vehicle, q, qt, t, drive=drive if fused is not None else None)
 
     def _fuse(self, vehicle):
         """The evaluation in one compiled call with ``vehicle``
@@ -341,29 +334,43 @@ class Coupler:
             self.rail_state = RailState(*fused.inputs[4:])
         return fused
 
-    def write_loads(self, vehicle, q, qt, t: float) -> None:
+    def _drive_sample(self, vehicle, q, qt, t: float):
+        """The drive force of this iterate [N] (ndarray (3,)), or None without a drive. The
+        drive is a controller sampled once per step: at the step's first evaluated iterate,
+        held on the later ones."""
+        if self.drive is None or not self.drive.on:
+            return None
+        if self._fresh_step or self._drive_load is None:
+            cb = getattr(vehicle, "carbody_args", None)
+            if cb is not None:   # the leading car body's coordinates in q: one call
+                self._drive_load = self.drive.force_at(q, qt, cb[0], cb[1], t)
+            else:
+                p, v = vehicle.carbody_translation(q, qt)
+                self._drive_load = self.drive.force(p, v, t)
+        return self._drive_load
+
+    def write_loads(self, vehicle, q, qt, t: float, drive=None) -> None:
         """Write the loads of the last evaluation to the vehicle: per wheelset the sum of its
         two wheels' force and moment (plus ``external_loads``), and the drive force.
 
-        The one place where the loads of an iterate are written.
+        The loads of an iterate are written here or, computed in the fused evaluation's
+        compiled call (:mod:`railexu.cosim.fused`), by the vehicle's ``write_applied``.
+
+        Parameters
+        ----------
+        vehicle : the vehicle adapter
+        q, qt : the vehicle's coordinates and velocities
+        t : float, time [s]
+        drive : ndarray (3,) or None, the drive force if this iterate sampled it already [N]
+            (None: sampled here)
         """
         F = self._F_ws
         wheelset_loads_core(self.out_wheel, F)
         if self.external_loads is not None:
             F = F.copy()
             F[:, 0:3] += np.asarray(self.external_loads(t), float).reshape(-1, 3)
-        drive = None
-        if self.drive is not None and self.drive.on:
-            # the drive is a controller sampled once per step: at the step's first evaluated
-            # iterate, held on the later ones
-            if self._fresh_step or self._drive_load is None:
-                cb = getattr(vehicle, "carbody_args", None)
-                if cb is not None:   # the leading car body's coordinates in q: one call
-                    self._drive_load = self.drive.force_at(q, qt, cb[0], cb[1], t)
-                else:
-                    p, v = vehicle.carbody_translation(q, qt)
-                    self._drive_load = self.drive.force(p, v, t)
-            drive = self._drive_load
+        if drive is None:
+            drive = self._drive_sample(vehicle, q, qt, t)
         vehicle.write_loads(F, drive)
 
     def on_iterate(self, vehicle, t: float, newton_it: int, q, qt) -> None:

@@ -21,7 +21,12 @@ compiled call:
    (:class:`~railexu.cosim.shared.SharedWheelContact`; alone, the vehicle's thread evaluates
    every wheel);
 6. :func:`iterate_finish_core`: the per-wheel sums and the Newton relaxation
-   (:func:`relaxed_update_core`, also the last part of the evaluation one part at a time).
+   (:func:`relaxed_update_core`, also the last part of the evaluation one part at a time);
+7. with a vehicle that offers them (``load_args``: the Exudyn adapter with the contact
+   Jacobian), :func:`iterate_loads_core`: the wheelset sums (:func:`wheelset_loads_core`) and
+   the applied loads with the contact Jacobian's cancellation
+   (:func:`railexu.vehicle.adapter.applied_loads_core`); the vehicle then only writes them
+   into Exudyn (``write_applied``).
 
 The results are bit-identical to the parts called one by one (the same kernels on the same
 inputs). :class:`FusedEvaluation` is used when the parts offer their compiled form: a vehicle
@@ -38,12 +43,12 @@ import numpy as np
 
 from ..contact import forces as cf
 from ..track.model import rail_sections_core
-from ..vehicle.adapter import wheelset_states_core
+from ..vehicle.adapter import applied_loads_core, wheelset_states_core
 from .kinematics import kinematics_core
 from .shared import SharedWheelContact, post_evaluation_core
 
-__all__ = ["FusedEvaluation", "iterate_core", "iterate_finish_core", "wheel_states_core",
-           "relaxed_update_core"]
+__all__ = ["FusedEvaluation", "iterate_core", "iterate_finish_core", "iterate_loads_core",
+           "wheel_states_core", "wheelset_loads_core", "relaxed_update_core"]
 
 
 @numba.njit(cache=True)
@@ -95,6 +100,48 @@ def relaxed_update_core(new, new_qyx, new_active, relax, out, qyx, n_active):
     n_active[:] = new_active
 
 
+@numba.njit(cache=True)
+def wheelset_loads_core(out_wheel, F):
+    """Per wheelset the sum of its two wheels' rows, ``F[i] = out[2 i] + out[2 i + 1]``.
+
+    Parameters
+    ----------
+    out_wheel : ndarray (2 n_wheelsets, 12), per wheel the force [N] and moment [N m] on the
+        wheelset centre and on the rail section (wheel ``2 i + side`` on wheelset ``i``)
+    F : ndarray (n_wheelsets, 12), output
+    """
+    for i in range(F.shape[0]):
+        for a in range(F.shape[1]):
+            F[i, a] = out_wheel[2 * i, a] + out_wheel[2 * i + 1, a]
+
+
+@numba.njit(cache=True, nogil=True)
+def iterate_loads_core(out_wheel, F, drive, states, loads):  # pragma: no cover - compiled
+    """The vehicle's applied loads of an evaluation: the wheelset sums
+    (:func:`wheelset_loads_core`), kept for the next step's start, and the applied loads
+    with the contact Jacobian's cancellation at the wheelset states
+    (:func:`railexu.vehicle.adapter.applied_loads_core`).
+
+    Parameters
+    ----------
+    out_wheel : ndarray (n_wheels, 12), the coupler's per-wheel loads [N, N m]
+    F : ndarray (n_wheelsets, 12), output: the wheelset sums
+    drive : ndarray (3,), global drive force on the leading car body [N]
+    states : tuple, the wheelset states of :func:`iterate_core`
+    loads : tuple ``(base, gen, torque, A, K, D, off, corr, keep)``, the vehicle adapter's
+        ``load_args``: the outputs ``gen``, ``torque``, ``corr`` of ``applied_loads_core``
+        and ``keep`` (n_wheelsets, 6), the wheelset loads' first six columns
+    """
+    _idx, _ref, ws_pos, _ws_rot, ws_vel, ws_omega = states
+    base, gen, torque, A, K, D, off, corr, keep = loads
+    wheelset_loads_core(out_wheel, F)
+    for i in range(keep.shape[0]):
+        for a in range(6):
+            keep[i, a] = F[i, a]
+    applied_loads_core(base, F, drive, gen, torque, A, K, D, off, ws_pos, ws_vel, ws_omega,
+                       corr)
+
+
 @numba.njit(cache=True, nogil=True)
 def iterate_finish_core(job, relax, result):  # pragma: no cover - compiled
     """The end of an evaluation: the per-wheel sums and the coupler's relaxed loads.
@@ -119,7 +166,8 @@ def iterate_finish_core(job, relax, result):  # pragma: no cover - compiled
 
 @numba.njit(cache=True, nogil=True)
 def iterate_core(q, qt, states, centre, kin, tables, sides, u, v, wheel_ws, cctl, job, mode,
-                 relax, result, max_spin):  # pragma: no cover - compiled
+                 relax, result, max_spin, with_loads, F, drive,
+                 loads):  # pragma: no cover - compiled
     """One evaluation of the contact of all wheels at the vehicle state ``(q, qt)`` (module
     docstring).
 
@@ -142,12 +190,16 @@ def iterate_core(q, qt, states, centre, kin, tables, sides, u, v, wheel_ws, cctl
     relax : float, the Newton relaxation factor (:func:`iterate_finish_core`) [-]
     result : tuple, the outputs of :func:`iterate_finish_core`
     max_spin : int, polls for the other thread's wheels before giving up
+    with_loads : bool, also compute the vehicle's applied loads (:func:`iterate_loads_core`
+        of ``result[2], F, drive, states, loads``) once the evaluation is complete
+    F, drive, loads : the arguments of :func:`iterate_loads_core`
 
     Returns
     -------
     int, as :func:`railexu.cosim.shared.post_evaluation_core`: ``n >= 0`` the wheels the
     vehicle's thread evaluated (the evaluation is complete); ``-(n + 1)``: the other thread's
-    wheels were not finished in time and :func:`iterate_finish_core` was not called
+    wheels were not finished in time and neither :func:`iterate_finish_core` nor
+    :func:`iterate_loads_core` was called
     """
     idx, ref, ws_pos, ws_rot, ws_vel, ws_omega = states
     wheelset_states_core(q, qt, idx, ref, ws_pos, ws_rot, ws_vel, ws_omega)
@@ -168,6 +220,8 @@ def iterate_core(q, qt, states, centre, kin, tables, sides, u, v, wheel_ws, cctl
     n = post_evaluation_core(cctl, job, max_spin)
     if n >= 0:
         iterate_finish_core(job, relax, result)
+        if with_loads:
+            iterate_loads_core(result[2], F, drive, states, loads)
     return n
 
 
@@ -200,6 +254,18 @@ class FusedEvaluation:
         #: the per-wheel inputs of the last evaluation: wheelset states (4 arrays), rail
         #: sections (4 arrays)
         self.inputs = c.inputs
+        loads = getattr(vehicle, "load_args", None)
+        #: True when the call also computes the vehicle's applied loads (a vehicle adapter
+        #: with ``load_args`` and ``write_applied``)
+        self.has_loads = loads is not None and hasattr(vehicle, "write_applied")
+        n = len(self._states[0])
+        # without the vehicle's loads, arrays of the same types (one compiled version)
+        self._loads = tuple(loads) if self.has_loads else (
+            np.zeros(6), np.zeros(6), np.zeros((n, 3)), np.zeros((n, 3, 3)),
+            np.zeros((n, 6, 6)), np.zeros((n, 6, 6)), np.zeros((n, 3)), np.zeros((n, 6)),
+            np.zeros((n, 6)))
+        self._no_drive = np.zeros(3)
+        self._F = np.zeros((n, 12))
 
     @classmethod
     def of(cls, coupler, vehicle) -> "FusedEvaluation | None":
@@ -214,16 +280,30 @@ class FusedEvaluation:
             return None
         return cls(coupler, vehicle)
 
-    def __call__(self, q, qt, full: bool, relax: float) -> None:
+    def __call__(self, q, qt, full: bool, relax: float, F=None, drive=None,
+                 with_loads: bool = False) -> bool:
         """Evaluate the contact at ``(q, qt)``; ``full`` scans the wheel profiles
         (:meth:`railexu.cosim.coupler.Coupler.evaluate`), ``relax`` is the relaxation factor
-        [-]."""
+        [-]. With ``with_loads`` (and :attr:`has_loads`), also the vehicle's applied loads
+        (:func:`iterate_loads_core`: the wheelset sums into ``F`` (n_wheelsets, 12) [N, N m],
+        the drive force ``drive`` (3,) or None [N]) in the vehicle's ``load_args``.
+
+        Returns
+        -------
+        bool, True when the loads were computed (the vehicle writes them with
+        ``write_applied``); False without them, or when the other thread's wheels came late
+        (the caller computes the loads then)
+        """
         u, v = self.rails.section_state()
         c = self.contact
+        with_loads = bool(with_loads and self.has_loads)
         n = iterate_core(np.asarray(q, float), np.asarray(qt, float), self._states,
                          self._centre, self._kin, self._tables, self._sides, u, v, self._ws,
                          c.cctl, c.job, self._mode[bool(full)], float(relax), self._result,
-                         c.max_spin)
+                         c.max_spin, with_loads, self._F if F is None else F,
+                         self._no_drive if drive is None else drive, self._loads)
         c.finish(n)
         if n < 0:
             iterate_finish_core(c.job, float(relax), self._result)
+            return False
+        return with_loads

@@ -293,6 +293,15 @@ class ExudynVehicleAdapter:
         self._torque = np.zeros((n, 3))
         self._no_corr = np.zeros((n, 6))
         self._no_drive = np.zeros(3)
+        jac = self.jacobian
+        self._F_keep = np.zeros((n, 6))
+        #: with a contact Jacobian, the arguments of :func:`applied_loads_core` after ``F`` and
+        #: ``drive``, and the array of the loads kept for the next PreStep: a coupler may
+        #: compute the applied loads in its own compiled call and then write them with
+        #: :meth:`write_applied` (:mod:`railexu.cosim.fused`); None without
+        self.load_args = (None if jac is None else
+                          (m.load_base, self._gen, self._torque, jac.A, jac.K, jac.D, jac.off,
+                           jac.correction_array, self._F_keep))
         mbs.SetPreNewtonResidualUserFunction(self._pre_newton)
         mbs.SetPostNewtonUserFunction(self._post_newton)
         mbs.SetPreStepUserFunction(self._pre_step)
@@ -376,6 +385,24 @@ class ExudynVehicleAdapter:
             generalized_loads_core(m.load_base, F, self._no_corr,
                                    self._no_drive if drive is None else drive, self._gen,
                                    self._torque)
+        self._write_exudyn()
+
+    def write_applied(self, drive=None) -> None:
+        """Write the applied loads that a coupler's compiled call computed into the arrays of
+        :attr:`load_args` (:func:`applied_loads_core` at the wheelset states of that call,
+        the wheelset loads kept in its last array) into the Exudyn model, as
+        :meth:`write_loads` does after computing them.
+
+        Parameters
+        ----------
+        drive : ndarray (3,) or None, the drive force of that call [N] (kept for PreStep)
+        """
+        self._F, self._drive = self._F_keep, drive
+        self._write_exudyn()
+
+    def _write_exudyn(self) -> None:
+        # one write of the load object's generalized forces, one per wheelset torque
+        m = self.model
         self._set(m.load_object, "forceVector", self._gen)
         st = self._set_load
         # Python lists convert faster than numpy rows

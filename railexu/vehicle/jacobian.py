@@ -229,7 +229,7 @@ class ContactJacobian:
             st(o, "rotationMarker0", A_new[i].tolist())
             st(o, "stiffness", self.K[i].tolist())
             st(o, "damping", self.D[i].tolist())
-        self.A = A_new
+        self.A[...] = A_new   # in place: the applied loads' compiled call holds the array
         self._s_frame = float(np.asarray(s_ws, float)[0])
         self.n_frame_updates += 1
 
