@@ -40,7 +40,6 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-from scipy.linalg import block_diag
 
 from exudyn import itemInterface as ii
 
@@ -91,6 +90,15 @@ def connector_loads_core(A, K, D, off, pos, vel, omega, out):
             f2 = out[i, 3 * r + 2]
             for m in range(3):
                 out[i, 3 * r + m] = A[i, m, 0] * f0 + A[i, m, 1] * f1 + A[i, m, 2] * f2
+
+
+def _twice(R: np.ndarray) -> np.ndarray:
+    """``diag(R, R)`` (6, 6) of a 3x3 matrix: the rotation of a force-torque (or velocity and
+    angular velocity) pair (scipy's ``block_diag`` costs about 100 us a call)."""
+    T = np.zeros((6, 6))
+    T[:3, :3] = R
+    T[3:, 3:] = R
+    return T
 
 
 class ContactJacobian:
@@ -181,7 +189,7 @@ class ContactJacobian:
         st = self.mbs.SetObjectParameter
         for i, o in enumerate(self.objects):
             A = self.A[i]
-            T = block_diag(A, A)
+            T = _twice(A)
             self.K[i] = 0.0
             self.K[i, :3, :3] = A.T @ K_global[i] @ A
             self.D[i] = T.T @ D_global[i] @ T
@@ -223,7 +231,7 @@ class ContactJacobian:
         st = self.mbs.SetObjectParameter
         for i, o in enumerate(self.objects):
             R = A_new[i].T @ self.A[i]        # old joint coordinates -> new
-            T = block_diag(R, R)
+            T = _twice(R)
             self.K[i] = T @ self.K[i] @ T.T
             self.D[i] = T @ self.D[i] @ T.T
             st(o, "rotationMarker0", A_new[i].tolist())
