@@ -40,6 +40,7 @@ class RotVecVehicle:
         n = ref.shape[0]
         self.loads = loads
         self.gen = self.torque = None
+        self.n_write_loads = 0
         if loads:
             rng = np.random.default_rng(5)
             self._base = rng.normal(size=6 * (n + 1)) * 1e3
@@ -68,6 +69,7 @@ class RotVecVehicle:
         return self.ws_pos, self.ws_rot, self.ws_vel, self.ws_omega
 
     def write_loads(self, F, drive=None):
+        self.n_write_loads += 1
         if not self.loads:
             self.F = F.copy()
             return
@@ -108,9 +110,13 @@ def _reference(geo, rails, r0):
     return ref
 
 
-@pytest.mark.parametrize("background, loads", [(False, False), (True, False), (True, True)])
-def test_fused_evaluation_equals_the_parts_one_by_one(setting, background, loads):
-    """... and with ``loads``, the vehicle's applied loads computed in the same call."""
+@pytest.mark.parametrize("background, loads, late", [(False, False, False), (True, False, False),
+                                                     (True, True, False), (True, True, True)])
+def test_fused_evaluation_equals_the_parts_one_by_one(setting, background, loads, late):
+    """... and with ``loads``, the vehicle's applied loads computed in the same call; with
+    ``late``, the vehicle's thread gives up on the other thread's wheels at once
+    (``max_spin = 0``), so that evaluations complete outside the compiled call and the
+    vehicle computes their loads itself (its ``write_loads``)."""
     geo, model = setting
     p = VehicleParameters.default()
     r0 = p.geometry.wheel_radius
@@ -122,6 +128,8 @@ def test_fused_evaluation_equals_the_parts_one_by_one(setting, background, loads
         c_f = (SharedWheelContact.sharing(base_f, rails) if background
                else SharedWheelContact.alone(base_f))
         c_g = SharedWheelContact.alone(base_g)
+        if late:
+            c_f.max_spin = 0
         cl = geo.alignment.kernel_data
         lay = WheelLayout(4)
         fused = Coupler(rails, c_f, cl, lay, S_WS, 2e-4, drive=None, limits=None)
@@ -163,10 +171,17 @@ def test_fused_evaluation_equals_the_parts_one_by_one(setting, background, loads
                 c.commit()
             rails.advance(2e-4 * (step + 1), fused.last_rail_loads(2e-4 * (step + 1)))
         assert fused._fused is not None and parts._fused is None   # the two paths ran
+        if loads and not late:
+            assert v_f.n_write_loads == 0
         assert n_loaded >= 6                                        # loaded wheels compared
         assert c_f.n_wheels_total == 8 * 40 * 4
         if background:
             assert c_f.n_wheels_here <= c_f.n_wheels_total
+        if late and v_f.n_write_loads == 0:
+            # which evaluations come late depends on the scheduling of the two threads: 34-74
+            # of the 160 on an idle 2-core machine, none when other processes hold the cores
+            pytest.skip("the background thread never came late: the vehicle's path of the "
+                        "loads was not taken (the results above are bit-identical)")
     finally:
         rails.close()
 
