@@ -299,6 +299,7 @@ class Coupler:
         if fused is False or (fused is not None and fused.vehicle is not vehicle):
             fused = self._fuse(vehicle)
         loaded = False
+        drive = None
         if fused is not None:
             # with the vehicle's applied loads in the same call where the vehicle offers them
             # (the drive is sampled first: it depends on the vehicle's state only)
@@ -321,7 +322,7 @@ class Coupler:
         if loaded:
             vehicle.write_applied(drive)
         elif write:
-            self.write_loads(vehicle, q, qt, t, drive=drive if fused is not None else None)
+            self.write_loads(vehicle, q, qt, t, drive=drive)
 
     def _fuse(self, vehicle):
         """The evaluation in one compiled call with ``vehicle``

@@ -297,42 +297,38 @@ class FlexibleRails:
         s = loads.s
         integ = self.integ
         bufs = integ.load_buffers() if self.background else None
+        lo, hi = self._win_s
+        m = -1
         if bufs is not None:
             # the loads straight into the background step's buffers, in one compiled call
             # (the same kernels as the checked path below; -1 sends a window move, a wheel
             # off the track or a dof outside the window there)
             integ.wait()
-            i0, i1 = integ.window
-            lo, hi = self._win_s
             m = track_loads_core(*self.track.section_tables, loads.sides, s, loads.force,
                                  loads.moment, lo, hi, self.margin, self.track.s_lo,
-                                 self.track.s_hi, i0, i1, *bufs)
-            if m >= 0:
-                if self.predictor != "none":
-                    self._u_prev[i0:i1] = self._u[i0:i1]
-                integ.post_loaded(m)
-                self.n_track_steps += 1
-                self._pending = False
-                self.track_seconds += time.perf_counter() - t0
-                return
-        s_min, s_max = float(s.min()), float(s.max())
-        lo, hi = self._win_s
+                                 self.track.s_hi, *integ.window, *bufs)
         moved = False
-        if s_min - self.margin < lo or s_max + self.margin > hi:
-            lo, hi = self._window_for(s_min, s_max)
-            self.integ.move(*self._dof_range(lo, hi))
-            self._win_s = (lo, hi)
-            moved = True
-        if s_min < self.track.s_lo or s_max > self.track.s_hi:
-            raise ParameterError(f"a wheel at s = {s_min:.2f}..{s_max:.2f} m left the FE track "
-                                 f"[{self.track.s_lo:.2f}, {self.track.s_hi:.2f}] m")
-        # the loads enter as a few (dof, value) pairs: no full-length vector, no scan of the
-        # dof outside the window
-        idx, val = self.track.loads_sparse(loads.sides, s, loads.force, loads.moment, check=False)
+        if m < 0:
+            s_min, s_max = float(s.min()), float(s.max())
+            if s_min - self.margin < lo or s_max + self.margin > hi:
+                lo, hi = self._window_for(s_min, s_max)
+                integ.move(*self._dof_range(lo, hi))
+                self._win_s = (lo, hi)
+                moved = True
+            if s_min < self.track.s_lo or s_max > self.track.s_hi:
+                raise ParameterError(f"a wheel at s = {s_min:.2f}..{s_max:.2f} m left the FE "
+                                     f"track [{self.track.s_lo:.2f}, {self.track.s_hi:.2f}] m")
+            # the loads enter as a few (dof, value) pairs: no full-length vector, no scan of
+            # the dof outside the window
+            idx, val = self.track.loads_sparse(loads.sides, s, loads.force, loads.moment,
+                                               check=False)
         if self.predictor != "none":
-            i0, i1 = self.integ.window
+            i0, i1 = integ.window
             self._u_prev[i0:i1] = self._u[i0:i1]
-        self.integ.step_sparse(idx, val, wait=not self.background)
+        if m >= 0:
+            integ.post_loaded(m)
+        else:
+            integ.step_sparse(idx, val, wait=not self.background)
         self.n_track_steps += 1
         self._pending = moved
         self.track_seconds += time.perf_counter() - t0

@@ -265,7 +265,6 @@ class FusedEvaluation:
             np.zeros((n, 6, 6)), np.zeros((n, 6, 6)), np.zeros((n, 3)), np.zeros((n, 6)),
             np.zeros((n, 6)))
         self._no_drive = np.zeros(3)
-        self._F = np.zeros((n, 12))
 
     @classmethod
     def of(cls, coupler, vehicle) -> "FusedEvaluation | None":
@@ -280,13 +279,14 @@ class FusedEvaluation:
             return None
         return cls(coupler, vehicle)
 
-    def __call__(self, q, qt, full: bool, relax: float, F=None, drive=None,
+    def __call__(self, q, qt, full: bool, relax: float, F, drive=None,
                  with_loads: bool = False) -> bool:
         """Evaluate the contact at ``(q, qt)``; ``full`` scans the wheel profiles
         (:meth:`railexu.cosim.coupler.Coupler.evaluate`), ``relax`` is the relaxation factor
         [-]. With ``with_loads`` (and :attr:`has_loads`), also the vehicle's applied loads
         (:func:`iterate_loads_core`: the wheelset sums into ``F`` (n_wheelsets, 12) [N, N m],
-        the drive force ``drive`` (3,) or None [N]) in the vehicle's ``load_args``.
+        the coupler's array; the drive force ``drive`` (3,) or None [N]) in the vehicle's
+        ``load_args``.
 
         Returns
         -------
@@ -300,8 +300,8 @@ class FusedEvaluation:
         n = iterate_core(np.asarray(q, float), np.asarray(qt, float), self._states,
                          self._centre, self._kin, self._tables, self._sides, u, v, self._ws,
                          c.cctl, c.job, self._mode[bool(full)], float(relax), self._result,
-                         c.max_spin, with_loads, self._F if F is None else F,
-                         self._no_drive if drive is None else drive, self._loads)
+                         c.max_spin, with_loads, F, self._no_drive if drive is None else drive,
+                         self._loads)
         c.finish(n)
         if n < 0:
             iterate_finish_core(c.job, float(relax), self._result)
