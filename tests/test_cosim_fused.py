@@ -74,8 +74,8 @@ class RotVecVehicle:
             self.F = F.copy()
             return
         applied_loads_core(self._base, F, np.zeros(3) if drive is None else drive, self._gen,
-                           self._torque, *self._jac, self.ws_pos, self.ws_vel, self.ws_omega,
-                           self._corr)
+                           self._torque, *self._jac, self.ws_pos, self.ws_rot, self.ws_vel,
+                           self.ws_omega, self._corr)
         self.F = F[:, 0:6].copy()
         self.gen, self.torque = self._gen.copy(), self._torque.copy()
 

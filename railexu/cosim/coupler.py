@@ -305,7 +305,7 @@ class Coupler:
             # (the drive is sampled first: it depends on the vehicle's state only)
             with_loads = write and fused.has_loads and self.external_loads is None
             drive = self._drive_sample(vehicle, q, qt, t) if with_loads else None
-            loaded = fused(q, qt, full, relax, self._F_ws, drive, with_loads)
+            loaded = fused(q, qt, full, relax, drive, with_loads)
         else:
             if states is None:
                 states = vehicle.wheelset_states(q, qt)

@@ -41,6 +41,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from .._packed import pack_args
 from ..contact import forces as cf
 from ..track.model import rail_sections_core
 from ..vehicle.adapter import applied_loads_core, wheelset_states_core
@@ -132,14 +133,14 @@ def iterate_loads_core(out_wheel, F, drive, states, loads):  # pragma: no cover 
         ``load_args``: the outputs ``gen``, ``torque``, ``corr`` of ``applied_loads_core``
         and ``keep`` (n_wheelsets, 6), the wheelset loads' first six columns
     """
-    _idx, _ref, ws_pos, _ws_rot, ws_vel, ws_omega = states
+    _idx, _ref, ws_pos, ws_rot, ws_vel, ws_omega = states
     base, gen, torque, A, K, D, off, corr, keep = loads
     wheelset_loads_core(out_wheel, F)
     for i in range(keep.shape[0]):
         for a in range(6):
             keep[i, a] = F[i, a]
-    applied_loads_core(base, F, drive, gen, torque, A, K, D, off, ws_pos, ws_vel, ws_omega,
-                       corr)
+    applied_loads_core(base, F, drive, gen, torque, A, K, D, off, ws_pos, ws_rot, ws_vel,
+                       ws_omega, corr)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -165,15 +166,20 @@ def iterate_finish_core(job, relax, result):  # pragma: no cover - compiled
 
 
 @numba.njit(cache=True, nogil=True)
-def iterate_core(q, qt, states, centre, kin, tables, sides, u, v, wheel_ws, cctl, job, mode,
-                 relax, result, max_spin, with_loads, F, drive,
-                 loads):  # pragma: no cover - compiled
+def iterate_core(q, qt, u, v, packed, mode, relax, max_spin, with_loads,
+                 drive):  # pragma: no cover - compiled
     """One evaluation of the contact of all wheels at the vehicle state ``(q, qt)`` (module
     docstring).
 
     Parameters
     ----------
     q, qt : ndarray (n,), the vehicle's ODE2 coordinates and velocities
+    u, v : ndarray (n_free,), the rail state the rails show [m, rad], [m/s, rad/s]
+    packed : railexu._packed.Packed, the arguments that stay the same arrays over the run,
+        ``(states, centre, kin, tables, sides, wheel_ws, cctl, job, result, F, loads)``
+        (:func:`railexu._packed.pack_args`; unboxing them one by one at every call cost
+        about 15 us):
+
     states : tuple ``(idx, ref, ws_pos, ws_rot, ws_vel, ws_omega)`` of
         :func:`railexu.vehicle.adapter.wheelset_states_core` (the last four outputs)
     centre : tuple, the design centreline (``CentrelineData``)
@@ -181,18 +187,20 @@ def iterate_core(q, qt, states, centre, kin, tables, sides, u, v, wheel_ws, cctl
         :func:`railexu.cosim.kinematics.kinematics_core` (``s_ws`` in and out, the rest out)
     tables : tuple, the rail interpolation tables (``TrackModel.section_tables``)
     sides : ndarray (n_wheels,) int64, the rail of each wheel (0 left, 1 right)
-    u, v : ndarray (n_free,), the rail state the rails show [m, rad], [m/s, rad/s]
     wheel_ws : ndarray (n_wheels,) int64, the wheelset of each wheel
     cctl : ndarray int64, the control array of the shared evaluation
     job : tuple, the arguments of :func:`railexu.contact.forces.evaluate_wheels_core`; its
         kinematic inputs receive the wheel states and the rail sections
+    result : tuple, the outputs of :func:`iterate_finish_core`
+    F, loads : the arguments of :func:`iterate_loads_core`
+
     mode : float, the contact's scan mode (``ctl[0]``, :func:`railexu.contact.forces.scan_mode`)
     relax : float, the Newton relaxation factor (:func:`iterate_finish_core`) [-]
-    result : tuple, the outputs of :func:`iterate_finish_core`
     max_spin : int, polls for the other thread's wheels before giving up
     with_loads : bool, also compute the vehicle's applied loads (:func:`iterate_loads_core`
         of ``result[2], F, drive, states, loads``) once the evaluation is complete
-    F, drive, loads : the arguments of :func:`iterate_loads_core`
+    drive : ndarray (3,), global drive force on the leading car body [N] (of
+        :func:`iterate_loads_core`)
 
     Returns
     -------
@@ -201,6 +209,7 @@ def iterate_core(q, qt, states, centre, kin, tables, sides, u, v, wheel_ws, cctl
     wheels were not finished in time and neither :func:`iterate_finish_core` nor
     :func:`iterate_loads_core` was called
     """
+    states, centre, kin, tables, sides, wheel_ws, cctl, job, result, F, loads = packed.args
     idx, ref, ws_pos, ws_rot, ws_vel, ws_omega = states
     wheelset_states_core(q, qt, idx, ref, ws_pos, ws_rot, ws_vel, ws_omega)
     stations, curvature, grade, cant, heading, cant_base, grid, position, tangent = centre
@@ -265,6 +274,12 @@ class FusedEvaluation:
             np.zeros((n, 6, 6)), np.zeros((n, 6, 6)), np.zeros((n, 3)), np.zeros((n, 6)),
             np.zeros((n, 6)))
         self._no_drive = np.zeros(3)
+        #: the call's fixed arguments, unboxed once (:mod:`railexu._packed`): the arrays are
+        #: the parts' own, never rebound over the run (the coupler's ``F`` receives the
+        #: wheelset sums)
+        self._packed = pack_args((self._states, self._centre, self._kin, self._tables,
+                                  self._sides, self._ws, c.cctl, c.job, self._result,
+                                  coupler._F_ws, self._loads))
 
     @classmethod
     def of(cls, coupler, vehicle) -> "FusedEvaluation | None":
@@ -279,14 +294,14 @@ class FusedEvaluation:
             return None
         return cls(coupler, vehicle)
 
-    def __call__(self, q, qt, full: bool, relax: float, F, drive=None,
+    def __call__(self, q, qt, full: bool, relax: float, drive=None,
                  with_loads: bool = False) -> bool:
         """Evaluate the contact at ``(q, qt)``; ``full`` scans the wheel profiles
         (:meth:`railexu.cosim.coupler.Coupler.evaluate`), ``relax`` is the relaxation factor
         [-]. With ``with_loads`` (and :attr:`has_loads`), also the vehicle's applied loads
-        (:func:`iterate_loads_core`: the wheelset sums into ``F`` (n_wheelsets, 12) [N, N m],
-        the coupler's array; the drive force ``drive`` (3,) or None [N]) in the vehicle's
-        ``load_args``.
+        (:func:`iterate_loads_core`: the wheelset sums into the coupler's array
+        ``_F_ws`` (n_wheelsets, 12) [N, N m]; the drive force ``drive`` (3,) or None [N]) in
+        the vehicle's ``load_args``.
 
         Returns
         -------
@@ -297,11 +312,9 @@ class FusedEvaluation:
         u, v = self.rails.section_state()
         c = self.contact
         with_loads = bool(with_loads and self.has_loads)
-        n = iterate_core(np.asarray(q, float), np.asarray(qt, float), self._states,
-                         self._centre, self._kin, self._tables, self._sides, u, v, self._ws,
-                         c.cctl, c.job, self._mode[bool(full)], float(relax), self._result,
-                         c.max_spin, with_loads, F, self._no_drive if drive is None else drive,
-                         self._loads)
+        n = iterate_core(np.asarray(q, float), np.asarray(qt, float), u, v, self._packed,
+                         self._mode[bool(full)], float(relax), c.max_spin, with_loads,
+                         self._no_drive if drive is None else drive)
         c.finish(n)
         if n < 0:
             iterate_finish_core(c.job, float(relax), self._result)

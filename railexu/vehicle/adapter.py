@@ -38,7 +38,7 @@ from .model import VehicleModel, finalize_indices
 
 __all__ = ["ExudynVehicleAdapter", "RotationVectorReset", "wheelset_states_core",
            "rotvec_matrix_core", "rotvec_wrap_core", "joint_error_core", "generalized_loads_core",
-           "applied_loads_core"]
+           "applied_loads_core", "predicted_rotations_core"]
 
 
 @numba.njit(cache=True)
@@ -72,6 +72,32 @@ def rotvec_matrix_core(th, R):
 
 
 @numba.njit(cache=True)
+def predicted_rotations_core(rot, omega, h, out):
+    """The rotations of the wheelsets at the predictor of a step of length ``h`` (numba):
+    ``out[i] = exp(h skew(omega_i)) rot[i]``, the rotation turned by ``h`` times its global
+    angular velocity. Exudyn's implicit integrators predict a ``NodeRigidBodyRotVecLG``'s
+    rotation so (composition with ``h`` times the body-fixed angular velocity; the tests
+    compare with the predictor Exudyn computes).
+
+    Parameters
+    ----------
+    rot : ndarray (m, 3, 3), rotation matrices at the start of the step (body to global)
+    omega : ndarray (m, 3), global angular velocities at the start of the step [rad/s]
+    h : float, step size [s]
+    out : ndarray (m, 3, 3), output
+    """
+    th = np.empty(3)
+    E = np.empty((3, 3))
+    for i in range(rot.shape[0]):
+        for a in range(3):
+            th[a] = h * omega[i, a]
+        rotvec_matrix_core(th, E)
+        for a in range(3):
+            for b in range(3):
+                out[i, a, b] = E[a, 0] * rot[i, 0, b] + E[a, 1] * rot[i, 1, b] + E[a, 2] * rot[i, 2, b]
+
+
+@numba.njit(cache=True)
 def wheelset_states_core(q, qt, idx, ref, pos, rot, vel, omega):
     """Wheelset poses and twists from the ODE2 vectors (numba).
 
@@ -96,11 +122,16 @@ def wheelset_states_core(q, qt, idx, ref, pos, rot, vel, omega):
 
 
 @numba.njit(cache=True)
-def generalized_loads_core(base, F, corr, drive, out, torque):
+def generalized_loads_core(base, F, corr, drive, rot, out, torque):
     """The applied loads of one iterate (numba): the load object's generalized forces ``out``,
-    ``base`` (gravity) plus the wheelset forces on its first ``m`` nodes and the drive on node
-    ``m`` (a global force at a ``NodeRigidBodyRotVecLG``'s centre is the generalized force on
-    its displacement coordinates), and the wheelset torques.
+    ``base`` (gravity) plus the wheelset forces and torques on its first ``m`` nodes and the
+    drive on node ``m``, and the wheelset torques.
+
+    On a ``NodeRigidBodyRotVecLG`` (velocity coordinates: the global velocity of the centre
+    and the body-fixed angular velocity), a global force ``f`` at the centre is the generalized
+    force on the displacement coordinates and a global torque ``tau`` the generalized force
+    ``R^T tau`` on the rotation coordinates (``R`` the node's rotation at the iterate: what
+    Exudyn's ``LoadTorqueVector`` applies, which the tests check).
 
     Parameters
     ----------
@@ -110,7 +141,8 @@ def generalized_loads_core(base, F, corr, drive, out, torque):
     corr : ndarray (m, 6), added to ``F[:, 0:6]`` (the contact Jacobian's cancellation; zeros
         without)
     drive : ndarray (3,), global force on the leading car body's centre [N]
-    out : ndarray (6 k,), output: the load object's ``forceVector`` [N]
+    rot : ndarray (m, 3, 3), rotation matrices of the wheelsets at the iterate (body to global)
+    out : ndarray (6 k,), output: the load object's ``forceVector`` [N, N m]
     torque : ndarray (m, 3), output: global torque on each wheelset [N m]
     """
     for j in range(out.shape[0]):
@@ -120,25 +152,29 @@ def generalized_loads_core(base, F, corr, drive, out, torque):
         for a in range(3):
             out[6 * i + a] += F[i, a] + corr[i, a]
             torque[i, a] = F[i, 3 + a] + corr[i, 3 + a]
+        for a in range(3):
+            out[6 * i + 3 + a] += (rot[i, 0, a] * torque[i, 0] + rot[i, 1, a] * torque[i, 1]
+                                   + rot[i, 2, a] * torque[i, 2])
     for a in range(3):
         out[6 * m + a] += drive[a]
 
 
 @numba.njit(cache=True)
-def applied_loads_core(base, F, drive, out, torque, A, K, D, off, pos, vel, omega, corr):
+def applied_loads_core(base, F, drive, out, torque, A, K, D, off, pos, rot, vel, omega, corr):
     """The applied loads of one iterate with the contact Jacobian's connectors in one call
     (numba): ``corr``, the forces that cancel the connectors at the wheelset states
     (:func:`railexu.vehicle.jacobian.connector_loads_core` of ``A, K, D, off, pos, vel,
-    omega``), then :func:`generalized_loads_core` of ``base, F, corr, drive``.
+    omega``), then :func:`generalized_loads_core` of ``base, F, corr, drive, rot``.
 
     Parameters
     ----------
     base, F, drive, out, torque : as :func:`generalized_loads_core` [N, N m]
     A, K, D, off, pos, vel, omega : as :func:`railexu.vehicle.jacobian.connector_loads_core`
+    rot : ndarray (m, 3, 3), rotation matrices of the wheelsets (:func:`generalized_loads_core`)
     corr : ndarray (m, 6), output: the cancelling force and torque [N, N m]
     """
     connector_loads_core(A, K, D, off, pos, vel, omega, corr)
-    generalized_loads_core(base, F, corr, drive, out, torque)
+    generalized_loads_core(base, F, corr, drive, rot, out, torque)
 
 
 @numba.njit(cache=True)
@@ -288,9 +324,9 @@ class ExudynVehicleAdapter:
         mbs = m.mbs
         self._sd = mbs.systemData
         self._set = mbs.SetObjectParameter
-        self._set_load = mbs.SetLoadParameter
         self._gen = np.zeros(6 * len(m.load_nodes))
         self._torque = np.zeros((n, 3))
+        self._rot_pred = np.zeros((n, 3, 3))
         self._no_corr = np.zeros((n, 6))
         self._no_drive = np.zeros(3)
         jac = self.jacobian
@@ -336,7 +372,14 @@ class ExudynVehicleAdapter:
             t0 = time.perf_counter()
             self.wheelset_states(q, self._sd.GetODE2Coordinates_t())
             self.jacobian.start_step(self.ws_pos, self.ws_rot, self.coupler.s_ws)
-            self.write_loads(self._F, self._drive)  # the last contact force, new offsets
+            # the last contact force, new offsets, the torques at the predictor's rotations
+            # (a coupler without a step size: at the step's start)
+            h = getattr(self.coupler, "dt", None)
+            rot = None
+            if h is not None:
+                predicted_rotations_core(self.ws_rot, self.ws_omega, h, self._rot_pred)
+                rot = self._rot_pred
+            self.write_loads(self._F, self._drive, rot=rot)
             self.callback_time += time.perf_counter() - t0
         return self.coupler.keep_going
 
@@ -360,10 +403,9 @@ class ExudynVehicleAdapter:
         j = self.cb_idx[coach]
         return self.cb_ref[coach, :3] + q[j:j + 3], qt[j:j + 3]
 
-    def write_loads(self, F: np.ndarray, drive=None) -> None:
+    def write_loads(self, F: np.ndarray, drive=None, rot=None) -> None:
         """Write the wheelset loads and the drive force into the Exudyn model: one write of the
-        load object's generalized forces and one per wheelset torque
-        (:func:`generalized_loads_core`).
+        load object's generalized forces (:func:`generalized_loads_core`).
 
         With a contact Jacobian, the connectors' force at the wheelset states of that call is
         cancelled here.
@@ -373,18 +415,23 @@ class ExudynVehicleAdapter:
         F : ndarray (m, >= 6), global force [N] and torque [N m] on each wheelset centre
             (columns 0:3, 3:6)
         drive : ndarray (3,) or None, global drive force on the leading car body [N]
+        rot : ndarray (m, 3, 3) or None, the wheelsets' rotations at the iterate the loads act
+            on, for the torques' generalized forces (None: those of the last
+            :meth:`wheelset_states`, the iterate evaluated)
         """
         m = self.model
         jac = self.jacobian
+        rot = self.ws_rot if rot is None else rot
         if jac is not None:
             self._F, self._drive = F[:, 0:6].copy(), drive
             applied_loads_core(m.load_base, F, self._no_drive if drive is None else drive,
                                self._gen, self._torque, jac.A, jac.K, jac.D, jac.off,
-                               self.ws_pos, self.ws_vel, self.ws_omega, jac.correction_array)
+                               self.ws_pos, rot, self.ws_vel, self.ws_omega,
+                               jac.correction_array)
         else:
             generalized_loads_core(m.load_base, F, self._no_corr,
-                                   self._no_drive if drive is None else drive, self._gen,
-                                   self._torque)
+                                   self._no_drive if drive is None else drive, rot,
+                                   self._gen, self._torque)
         self._write_exudyn()
 
     def write_applied(self, drive=None) -> None:
@@ -401,13 +448,8 @@ class ExudynVehicleAdapter:
         self._write_exudyn()
 
     def _write_exudyn(self) -> None:
-        # one write of the load object's generalized forces, one per wheelset torque
-        m = self.model
-        self._set(m.load_object, "forceVector", self._gen)
-        st = self._set_load
-        # Python lists convert faster than numpy rows
-        for i, row in enumerate(self._torque.tolist()):
-            st(m.ws_torque_loads[i], "loadVector", row)
+        # one write: the load object's generalized forces hold the forces and the torques
+        self._set(self.model.load_object, "forceVector", self._gen)
 
     def set_contact_jacobian(self, K_global, D_global) -> None:
         """The contact's Jacobian for the connectors of the contact Jacobian

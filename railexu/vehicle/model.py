@@ -56,11 +56,12 @@ class VehicleModel:
     ws_markers : list of 4 wheelset centre markers
     load_object : object index of the applied forces: one ``ObjectGenericODE2`` without
         matrices over the nodes ``load_nodes``, whose ``forceVector`` holds the generalized
-        forces of gravity on every body (``load_base``) plus those of the coupling's forces on
-        the wheelset centres and of the drive on the leading car body (one parameter write
-        per iterate; global forces at a node's centre are its generalized forces)
-    ws_torque_loads : list of load indices, the global torque on each wheelset
-        (``LoadTorqueVector``, written by the coupling)
+        forces of gravity on every body (``load_base``) plus those of the coupling's forces
+        and torques on the wheelset centres and of the drive on the leading car body (one
+        parameter write per iterate; a global force at a node's centre is the generalized
+        force on its displacement coordinates, a global torque ``tau`` the generalized force
+        ``R^T tau`` on its rotation coordinates:
+        :func:`railexu.vehicle.adapter.generalized_loads_core`)
     load_nodes : list of node indices of ``load_object``: the wheelset nodes (in wheelset
         order), the leading car body's node, then the other bodies' nodes
     load_base : ndarray (6 len(load_nodes),), the generalized forces of gravity [N]
@@ -83,7 +84,6 @@ class VehicleModel:
     bodies: dict = field(default_factory=dict)
     ws_markers: list = field(default_factory=list)
     load_object: int = -1
-    ws_torque_loads: list = field(default_factory=list)
     load_nodes: list = field(default_factory=list)
     load_base: np.ndarray = None
     gravity_forces: dict = field(default_factory=dict)
@@ -359,8 +359,6 @@ def _add_coach(model, mbs, ground, al, params, s_lead, speed, r0, drop, rr, y_of
                 markerNumbers=[mb, ma], stiffness=K, damping=C, offset=off)))
         mwc = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=b_w, localPosition=[0.0, 0.0, 0.0]))
         model.ws_markers.append(mwc)
-        model.ws_torque_loads.append(mbs.AddLoad(ii.LoadTorqueVector(markerNumber=mwc,
-                                                                     loadVector=[0.0, 0.0, 0.0])))
         if fix_wheelsets:
             mg = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=ground, localPosition=list(p_w)))
             mbs.AddObject(ii.GenericJoint(markerNumbers=[mg, mwc], constrainedAxes=[1] * 6))
