@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from railexu.cosim.coupler import Coupler, nominal_point_motion_core
+from railexu.cosim.coupler import Coupler
 from railexu.cosim.flexible import FlexibleRails
 from railexu.cosim.interfaces import WheelLayout
 from railexu.cosim.irregular import IrregularRails
@@ -150,14 +150,6 @@ def test_fused_evaluation_equals_the_parts_one_by_one(setting, background, loads
                 q[0::6] = SPEED * 2e-4 * step
                 qq = qt.copy()
                 qq[1::6] = rng.uniform(-0.05, 0.05, 4)
-                if fused._fused:
-                    # the reuse check's motion of the nominal contact points, in one call
-                    m_f = fused._fused.motion(q, qq)
-                    m_g = nominal_point_motion_core(parts._ws, parts._sign, parts.kin.e0,
-                                                    parts._r0, *v_g.wheelset_states(q, qq),
-                                                    *parts._wheel_buf)
-                    assert m_f == m_g and m_f[0] > 0.0, (step, it)
-                    assert v_f.ws_rot.tobytes() == v_g.ws_rot.tobytes()
                 for coup, veh in ((fused, v_f), (parts, v_g)):
                     coup.evaluate(veh, q, qq, 2e-4 * step, relax=relax, full=(it == 0))
                 assert fused.out_wheel.tobytes() == parts.out_wheel.tobytes(), (step, it)

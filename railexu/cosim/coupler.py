@@ -40,18 +40,69 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from .._validate import ParameterError, check_positive, check_range
 from ..case import REUSE_DV, REUSE_DV_MAX, REUSE_DX, REUSE_DX_MAX
-from .fused import (FusedEvaluation, nominal_point_motion_core, relaxed_update_core,
-                    wheel_states_core, wheelset_loads_core)
+from .fused import (FusedEvaluation, relaxed_update_core, wheel_states_core,
+                    wheelset_loads_core)
 from .interfaces import RailLoads, RailState, StepRecord, WheelLayout
 from .kinematics import WheelKinematics
 from .monitor import InstabilityLimits, InstabilityMonitor, all_finite_core
 
 __all__ = ["Coupler", "NewtonRelaxation", "IterateReuse", "ClockError",
            "nominal_point_motion_core"]
+
+
+@numba.njit(cache=True)
+def nominal_point_motion_core(wheel_ws, wheel_sign, e0, r0, ws_pos, ws_rot, ws_vel, ws_omega,
+                              pos, rot, vel, omega):
+    """The largest motion of the wheels' nominal contact points between two wheelset states.
+
+    The nominal contact point of a wheel is ``c = x + R (0, sign e0, -r0)`` (wheelset frame:
+    ``x`` forward, ``y`` along the axle to the left, ``z`` up), its velocity
+    ``v + omega x (c - x)``.
+
+    Parameters
+    ----------
+    wheel_ws : ndarray (n_wheels,) int64, wheelset of each wheel
+    wheel_sign : ndarray (n_wheels,) float, +1 left wheel, -1 right wheel
+    e0 : float, half the distance between the tape circles [m]
+    r0 : float, nominal rolling radius [m]
+    ws_pos, ws_vel, ws_omega : ndarray (n_wheelsets, 3), the new state: centres [m], velocities
+        [m/s], angular velocities [rad/s] (global)
+    ws_rot : ndarray (n_wheelsets, 3, 3), the new rotation matrices
+    pos, rot, vel, omega : ndarray (n_wheels, ...), the reference state per wheel (the working
+        arrays of the last contact evaluation, :func:`wheel_states_core`)
+
+    Returns
+    -------
+    (dx [m], dv [m/s]): the largest component of the change of a nominal contact point's
+    position and of its velocity
+    """
+    dx = 0.0
+    dv = 0.0
+    an = np.empty(3)   # arms c - x of the new and the reference state
+    ar = np.empty(3)
+    for k in range(wheel_ws.shape[0]):
+        i = wheel_ws[k]
+        by = wheel_sign[k] * e0
+        for a in range(3):
+            an[a] = ws_rot[i, a, 1] * by - ws_rot[i, a, 2] * r0
+            ar[a] = rot[k, a, 1] * by - rot[k, a, 2] * r0
+        for a in range(3):
+            b = (a + 1) % 3
+            c = (a + 2) % 3
+            d = abs((ws_pos[i, a] - pos[k, a]) + (an[a] - ar[a]))
+            if d > dx:
+                dx = d
+            vn = ws_vel[i, a] + ws_omega[i, b] * an[c] - ws_omega[i, c] * an[b]
+            vr = vel[k, a] + omega[k, b] * ar[c] - omega[k, c] * ar[b]
+            d = abs(vn - vr)
+            if d > dv:
+                dv = d
+    return dx, dv
 
 
 @dataclass(frozen=True)
@@ -330,13 +381,9 @@ class Coupler:
         ws = None
         if (ru is not None and not self._fresh_step
                 and getattr(vehicle, "contact_linearized", False)):
-            fused = self._fused
-            if fused and fused.vehicle is vehicle:   # one compiled call
-                dx, dv = fused.motion(q, qt)
-            else:
-                ws = vehicle.wheelset_states(q, qt)
-                dx, dv = nominal_point_motion_core(self._ws, self._sign, self.kin.e0,
-                                                   self._r0, *ws, *self._wheel_buf)
+            ws = vehicle.wheelset_states(q, qt)
+            dx, dv = nominal_point_motion_core(self._ws, self._sign, self.kin.e0,
+                                               self._r0, *ws, *self._wheel_buf)
             if dx <= ru.dx and dv <= ru.dv:
                 self.n_reused += 1
                 self._q_last = q

@@ -16,7 +16,6 @@ import math
 import numba
 import numpy as np
 
-from .._packed import pack_args
 from .._validate import check_nonnegative, check_positive
 from ..geometry.centreline import CentrelineData, centreline_eval, centreline_project
 
@@ -48,7 +47,8 @@ def drive_tangent_core(p, s, tg, stations, curvature, grade, cant, heading, cant
 
 
 @numba.njit(cache=True)
-def drive_force_core(q, qt, j, p_ref, t, packed):
+def drive_force_core(q, qt, j, p_ref, s, tg, load, k, c, s0, speed, t, stations, curvature,
+                     grade, cant, heading, cant_base, grid, position, tangent):
     """The PD force of the drive on a body whose position is ``p_ref + q[j:j+3]`` and whose
     velocity is ``qt[j:j+3]`` (module docstring; one numba call).
 
@@ -57,10 +57,6 @@ def drive_force_core(q, qt, j, p_ref, t, packed):
     q, qt : ndarray, coordinates [m] and velocities [m/s] holding the body's translation
     j : int, index of the body's first translation coordinate in ``q`` and ``qt``
     p_ref : ndarray (3,), reference position added to ``q[j:j+3]`` [m]
-    t : float, time [s]
-    packed : railexu._packed.Packed of ``(s, tg, load, k, c, s0, speed, centre)``, the drive's
-        state, gains and centreline (``centre`` the tuple of the nine arrays below):
-
     s : ndarray (1,), the body's arc length [m], in: the last estimate, out: updated
     tg : ndarray (3,), output: unit tangent of the centreline at ``s`` [-]
     load : ndarray (3,), output: the global drive force ``f tg`` [N]
@@ -68,6 +64,7 @@ def drive_force_core(q, qt, j, p_ref, t, packed):
     c : float, damping of the loop [N s/m]
     s0 : float, arc length of the body at ``t = 0`` [m]
     speed : float, target speed [m/s]
+    t : float, time [s]
     stations, curvature, grade, cant, heading, cant_base, grid, position, tangent :
         the centreline, ``*data`` of a :class:`~railexu.geometry.centreline.CentrelineData`
 
@@ -75,8 +72,6 @@ def drive_force_core(q, qt, j, p_ref, t, packed):
     -------
     float, the force along the tangent ``f = k (s0 + speed t - s) + c (speed - v . tg)`` [N]
     """
-    s, tg, load, k, c, s0, speed, centre = packed.args
-    stations, curvature, grade, cant, heading, cant_base, grid, position, tangent = centre
     p = np.empty((1, 3))
     for a in range(3):
         p[0, a] = p_ref[a] + q[j + a]
@@ -122,10 +117,6 @@ class SpeedDrive:
         self._tg = np.zeros(3)
         self._load = np.zeros(3)
         self._zero = np.zeros(3)
-        # the state, the gains and the centreline of drive_force_core, unboxed once (the
-        # gains and the speed are fixed at construction)
-        self._packed = pack_args((self.s_cb, self._tg, self._load, float(self.k),
-                                  float(self.c), self.s_cb0, self.speed, tuple(self.centre)))
 
     def force(self, p: np.ndarray, v: np.ndarray, t: float) -> np.ndarray:
         """Global drive force on the car body [N] at position ``p`` [m], velocity ``v`` [m/s],
@@ -143,5 +134,7 @@ class SpeedDrive:
         p_ref : ndarray (3,), its reference position [m]
         t : float, time [s]
         """
-        self.force_value = drive_force_core(q, qt, j, p_ref, float(t), self._packed)
+        self.force_value = drive_force_core(q, qt, j, p_ref, self.s_cb, self._tg, self._load,
+                                            self.k, self.c, self.s_cb0, self.speed, float(t),
+                                            *self.centre)
         return self._load

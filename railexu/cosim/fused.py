@@ -49,8 +49,7 @@ from .kinematics import kinematics_core
 from .shared import SharedWheelContact, post_evaluation_core
 
 __all__ = ["FusedEvaluation", "iterate_core", "iterate_finish_core", "iterate_loads_core",
-           "iterate_motion_core", "nominal_point_motion_core", "wheel_states_core",
-           "wheelset_loads_core", "relaxed_update_core"]
+           "wheel_states_core", "wheelset_loads_core", "relaxed_update_core"]
 
 
 @numba.njit(cache=True)
@@ -100,82 +99,6 @@ def relaxed_update_core(new, new_qyx, new_active, relax, out, qyx, n_active):
         out[:] = new
         qyx[:] = new_qyx
     n_active[:] = new_active
-
-
-@numba.njit(cache=True)
-def nominal_point_motion_core(wheel_ws, wheel_sign, e0, r0, ws_pos, ws_rot, ws_vel, ws_omega,
-                              pos, rot, vel, omega):
-    """The largest motion of the wheels' nominal contact points between two wheelset states.
-
-    The nominal contact point of a wheel is ``c = x + R (0, sign e0, -r0)`` (wheelset frame:
-    ``x`` forward, ``y`` along the axle to the left, ``z`` up), its velocity
-    ``v + omega x (c - x)``.
-
-    Parameters
-    ----------
-    wheel_ws : ndarray (n_wheels,) int64, wheelset of each wheel
-    wheel_sign : ndarray (n_wheels,) float, +1 left wheel, -1 right wheel
-    e0 : float, half the distance between the tape circles [m]
-    r0 : float, nominal rolling radius [m]
-    ws_pos, ws_vel, ws_omega : ndarray (n_wheelsets, 3), the new state: centres [m], velocities
-        [m/s], angular velocities [rad/s] (global)
-    ws_rot : ndarray (n_wheelsets, 3, 3), the new rotation matrices
-    pos, rot, vel, omega : ndarray (n_wheels, ...), the reference state per wheel (the working
-        arrays of the last contact evaluation, :func:`wheel_states_core`)
-
-    Returns
-    -------
-    (dx [m], dv [m/s]): the largest component of the change of a nominal contact point's
-    position and of its velocity
-    """
-    dx = 0.0
-    dv = 0.0
-    an = np.empty(3)   # arms c - x of the new and the reference state
-    ar = np.empty(3)
-    for k in range(wheel_ws.shape[0]):
-        i = wheel_ws[k]
-        by = wheel_sign[k] * e0
-        for a in range(3):
-            an[a] = ws_rot[i, a, 1] * by - ws_rot[i, a, 2] * r0
-            ar[a] = rot[k, a, 1] * by - rot[k, a, 2] * r0
-        for a in range(3):
-            b = (a + 1) % 3
-            c = (a + 2) % 3
-            d = abs((ws_pos[i, a] - pos[k, a]) + (an[a] - ar[a]))
-            if d > dx:
-                dx = d
-            vn = ws_vel[i, a] + ws_omega[i, b] * an[c] - ws_omega[i, c] * an[b]
-            vr = vel[k, a] + omega[k, b] * ar[c] - omega[k, c] * ar[b]
-            d = abs(vn - vr)
-            if d > dv:
-                dv = d
-    return dx, dv
-
-
-@numba.njit(cache=True)
-def iterate_motion_core(q, qt, packed):  # pragma: no cover - compiled
-    """The largest motion of the wheels' nominal contact points from the last evaluation to
-    the vehicle state ``(q, qt)`` in one call: :func:`railexu.vehicle.adapter.wheelset_states_core`
-    (into the vehicle's working arrays) and :func:`nominal_point_motion_core` against the
-    last evaluation's wheel states.
-
-    Parameters
-    ----------
-    q, qt : ndarray (n,), the vehicle's ODE2 coordinates and velocities
-    packed : railexu._packed.Packed of ``(states, wheel_ws, wheel_sign, e0, r0, wheels)``:
-        ``states`` as :func:`iterate_core`'s, the arguments of :func:`nominal_point_motion_core`
-        and ``wheels``, the contact's per-wheel input arrays ``(pos, rot, vel, omega)``
-
-    Returns
-    -------
-    (dx [m], dv [m/s]) of :func:`nominal_point_motion_core`
-    """
-    states, wheel_ws, wheel_sign, e0, r0, wheels = packed.args
-    idx, ref, ws_pos, ws_rot, ws_vel, ws_omega = states
-    wheelset_states_core(q, qt, idx, ref, ws_pos, ws_rot, ws_vel, ws_omega)
-    pos, rot, vel, omega = wheels
-    return nominal_point_motion_core(wheel_ws, wheel_sign, e0, r0, ws_pos, ws_rot, ws_vel,
-                                     ws_omega, pos, rot, vel, omega)
 
 
 @numba.njit(cache=True)
@@ -357,9 +280,6 @@ class FusedEvaluation:
         self._packed = pack_args((self._states, self._centre, self._kin, self._tables,
                                   self._sides, self._ws, c.cctl, c.job, self._result,
                                   coupler._F_ws, self._loads))
-        self._motion = pack_args((self._states, self._ws,
-                                  np.ascontiguousarray(coupler._sign, float), float(k.e0),
-                                  float(coupler._r0), tuple(self.inputs[:4])))
 
     @classmethod
     def of(cls, coupler, vehicle) -> "FusedEvaluation | None":
@@ -373,12 +293,6 @@ class FusedEvaluation:
                 or not isinstance(coupler.contact, SharedWheelContact)):
             return None
         return cls(coupler, vehicle)
-
-    def motion(self, q, qt) -> tuple:
-        """``(dx [m], dv [m/s])``: the largest motion of the wheels' nominal contact points from
-        the last evaluation to ``(q, qt)`` (:func:`iterate_motion_core`; the vehicle's wheelset
-        states are left at ``(q, qt)``)."""
-        return iterate_motion_core(np.asarray(q, float), np.asarray(qt, float), self._motion)
 
     def __call__(self, q, qt, full: bool, relax: float, drive=None,
                  with_loads: bool = False) -> bool:

@@ -33,13 +33,12 @@ import numpy as np
 
 import exudyn as exu
 
-from .._packed import pack_args
 from .jacobian import connector_loads_core
 from .model import VehicleModel, finalize_indices
 
 __all__ = ["ExudynVehicleAdapter", "RotationVectorReset", "wheelset_states_core",
            "rotvec_matrix_core", "rotvec_wrap_core", "joint_error_core", "generalized_loads_core",
-           "applied_loads_core", "predicted_rotations_core", "prestep_loads_core"]
+           "applied_loads_core", "predicted_rotations_core"]
 
 
 @numba.njit(cache=True)
@@ -96,27 +95,6 @@ def predicted_rotations_core(rot, omega, h, out):
         for a in range(3):
             for b in range(3):
                 out[i, a, b] = E[a, 0] * rot[i, 0, b] + E[a, 1] * rot[i, 1, b] + E[a, 2] * rot[i, 2, b]
-
-
-@numba.njit(cache=True)
-def prestep_loads_core(h, packed, drive):  # pragma: no cover - compiled
-    """The applied loads at a step's start with a contact Jacobian, in one call: the kept
-    wheelset loads, the connectors cancelled at the start's wheelset states, the torques at
-    the predictor's rotations (:func:`predicted_rotations_core`, then
-    :func:`applied_loads_core`).
-
-    Parameters
-    ----------
-    h : float, step size [s]
-    packed : railexu._packed.Packed of ``(rot, omega, rot_pred, base, F, out, torque, A, K, D,
-        off, pos, vel, corr)``: the wheelset states at the step's start, the output of
-        :func:`predicted_rotations_core` and the arguments of :func:`applied_loads_core`
-    drive : ndarray (3,), global drive force on the leading car body [N]
-    """
-    rot, omega, rot_pred, base, F, out, torque, A, K, D, off, pos, vel, corr = packed.args
-    predicted_rotations_core(rot, omega, h, rot_pred)
-    applied_loads_core(base, F, drive, out, torque, A, K, D, off, pos, rot_pred, vel, omega,
-                       corr)
 
 
 @numba.njit(cache=True)
@@ -360,11 +338,6 @@ class ExudynVehicleAdapter:
         self.load_args = (None if jac is None else
                           (m.load_base, self._gen, self._torque, jac.A, jac.K, jac.D, jac.off,
                            jac.correction_array, self._F_keep))
-        # the step start's loads in one call (prestep_loads_core; the arrays stay in place)
-        self._prestep = (None if jac is None else
-                         pack_args((self.ws_rot, self.ws_omega, self._rot_pred, m.load_base,
-                                    self._F_keep, self._gen, self._torque, jac.A, jac.K, jac.D,
-                                    jac.off, self.ws_pos, self.ws_vel, jac.correction_array)))
         mbs.SetPreNewtonResidualUserFunction(self._pre_newton)
         mbs.SetPostNewtonUserFunction(self._post_newton)
         mbs.SetPreStepUserFunction(self._pre_step)
@@ -402,12 +375,11 @@ class ExudynVehicleAdapter:
             # the last contact force, new offsets, the torques at the predictor's rotations
             # (a coupler without a step size: at the step's start)
             h = getattr(self.coupler, "dt", None)
-            if h is None:
-                self.write_loads(self._F, self._drive)
-            else:
-                prestep_loads_core(float(h), self._prestep,
-                                   self._no_drive if self._drive is None else self._drive)
-                self._write_exudyn()
+            rot = None
+            if h is not None:
+                predicted_rotations_core(self.ws_rot, self.ws_omega, h, self._rot_pred)
+                rot = self._rot_pred
+            self.write_loads(self._F, self._drive, rot=rot)
             self.callback_time += time.perf_counter() - t0
         return self.coupler.keep_going
 
@@ -451,9 +423,7 @@ class ExudynVehicleAdapter:
         jac = self.jacobian
         rot = self.ws_rot if rot is None else rot
         if jac is not None:
-            if F is not self._F_keep:
-                self._F_keep[...] = F[:, 0:6]
-            self._F, self._drive = self._F_keep, drive
+            self._F, self._drive = F[:, 0:6].copy(), drive
             applied_loads_core(m.load_base, F, self._no_drive if drive is None else drive,
                                self._gen, self._torque, jac.A, jac.K, jac.D, jac.off,
                                self.ws_pos, rot, self.ws_vel, self.ws_omega,
