@@ -11,6 +11,11 @@ packed instead: :func:`pack_args` puts a tuple of them into one numba structure
 (:class:`Packed`, a ``numba.experimental.structref``) once, and a call then unboxes one
 pointer (about 2 us a call, measured the same way).
 
+The structure itself is typed by numba's Python fallback (it is not an array, a number or a
+tuple), which costs a few us a call in the run: packing pays back for calls with many arrays
+only. Measured in the run: the fused evaluation's 80 arrays, 14 us a call less; calls of
+5-20 arrays (a reuse check, a step start's loads, the drive) the same or a little more.
+
 The structure holds references to the arrays themselves, not copies: writes of the kernel
 are seen by the arrays' owners and writes of the owners by the kernel, and the arrays live as
 long as the structure. A kernel reads the tuple as ``packed.args``.
