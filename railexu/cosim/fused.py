@@ -96,9 +96,14 @@ def relaxed_update_core(new, new_qyx, new_active, relax, out, qyx, n_active):
             for a in range(3):
                 qyx[w, a] = qyx[w, a] + relax * (new_qyx[w, a] - qyx[w, a])
     else:
-        out[:] = new
-        qyx[:] = new_qyx
-    n_active[:] = new_active
+        # loops, not slice assignments: those compile numba's broadcasting checks, 1-2 s each
+        for w in range(out.shape[0]):
+            for a in range(out.shape[1]):
+                out[w, a] = new[w, a]
+            for a in range(3):
+                qyx[w, a] = new_qyx[w, a]
+    for w in range(n_active.shape[0]):
+        n_active[w] = new_active[w]
 
 
 @numba.njit(cache=True)

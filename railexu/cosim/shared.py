@@ -109,14 +109,18 @@ def shared_evaluate_core(cctl, ws_pos, ws_rot, ws_vel, ws_omega, rail_pos, rail_
     (pair_idx, side_sign, e0, r0, crown_height, n_scan, FK, nFK, FC, TK, nTK, TC, RK, nRK, RC,
      RS, nRS, j_ws_pos, j_ws_rot, j_ws_vel, j_ws_omega, j_rail_pos, j_rail_frame, j_rail_vel,
      j_rail_omega, state, par, ktab, min_ratio, ctl, scan, det, recs, out_reg, out_wheel) = job
-    j_ws_pos[:] = ws_pos
-    j_ws_rot[:] = ws_rot
-    j_ws_vel[:] = ws_vel
-    j_ws_omega[:] = ws_omega
-    j_rail_pos[:] = rail_pos
-    j_rail_frame[:] = rail_frame
-    j_rail_vel[:] = rail_vel
-    j_rail_omega[:] = rail_omega
+    # loops, not slice assignments: those compile numba's broadcasting checks, 1-2 s each
+    for w in range(ws_pos.shape[0]):
+        for a in range(3):
+            j_ws_pos[w, a] = ws_pos[w, a]
+            j_ws_vel[w, a] = ws_vel[w, a]
+            j_ws_omega[w, a] = ws_omega[w, a]
+            j_rail_pos[w, a] = rail_pos[w, a]
+            j_rail_vel[w, a] = rail_vel[w, a]
+            j_rail_omega[w, a] = rail_omega[w, a]
+            for b in range(3):
+                j_ws_rot[w, a, b] = ws_rot[w, a, b]
+                j_rail_frame[w, a, b] = rail_frame[w, a, b]
     return post_evaluation_core(cctl, job, max_spin)
 
 
@@ -153,7 +157,9 @@ def shared_worker_loop(ctl, max_idle, track, cctl, job):  # pragma: no cover - c
     accepted step, the contact is needed now.
     """
     done = load_acquire(ctl, DONE)
-    part = 0                      # the next part of the history of st[done % 2] (-1: done)
+    # the next part of the history of st[done % 2] (-1: done); an int64, not the literal 0,
+    # which numba's type inference would compile the callees for once more
+    part = np.int64(0)
     seen = load_acquire(cctl, C_POSTED)
     idle = 0
     while True:

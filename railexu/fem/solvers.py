@@ -405,7 +405,7 @@ def _ldl_history_core(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, L
     load: the effective load of the state ``(u, v, a)`` and the constant load ``base``,
     ``h = base + M (c0 u + c2 v + c3 a) + C (c1 u + c4 v + c5 a)``
     (:func:`_effective_load_core`), and its forward solve ``y = (I + L)^-1 P h``."""
-    k = 0
+    k = np.int64(0)   # not the literal 0: numba would compile the callee for it once more
     while k >= 0:
         k = _ldl_history_part(indptr, indices, m_data, c_data, m_diag, c_diag, mirror, Lp, Li,
                               Lx, perm, c, u, v, a, base, w1, w2, h, y, k, 1)

@@ -110,7 +110,9 @@ def _background_step_loop(ctl, max_idle, track):  # pragma: no cover - compiled
     the track's steps (:func:`serve_track_step`) and, between them, the next step's history
     piece by piece."""
     done = load_acquire(ctl, DONE)
-    part = 0                      # the next part of the history of st[done % 2] (-1: done)
+    # the next part of the history of st[done % 2] (-1: done); an int64, not the literal 0,
+    # which numba's type inference would compile the callees for once more
+    part = np.int64(0)
     idle = 0
     while True:
         d, part = serve_track_step(ctl, track, done, part)
