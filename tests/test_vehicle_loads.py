@@ -13,14 +13,42 @@ from railexu.vehicle.adapter import (generalized_loads_core, predicted_rotations
                                      rotvec_matrix_core)
 
 
-def _run(generic: bool):
+#: reference coordinates of the spinning body: position [m], rotation vector [rad]
+REF = [0.0, 0.0, 0.0, 0.1, 0.2, 0.3]
+
+
+def _spinning_body():
+    """A wheelset-like body at 30 m/s, spinning at 70 rad/s and tumbling: ``(mbs, SC, node,
+    body, centre marker)``."""
     SC = exu.SystemContainer()
     mbs = SC.AddSystem()
-    n = mbs.AddNode(ii.NodeRigidBodyRotVecLG(referenceCoordinates=[0, 0, 0, 0.1, 0.2, 0.3],
+    n = mbs.AddNode(ii.NodeRigidBodyRotVecLG(referenceCoordinates=REF,
                                              initialVelocities=[30.0, 0, 0, 0.5, 70.0, 0.2]))
     b = mbs.AddObject(ii.ObjectRigidBody(mass=1800.0, inertia=[900, 120, 900, 0, 0, 0],
                                          nodeNumber=n))
     m = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=b, localPosition=[0, 0, 0]))
+    return mbs, SC, n, b, m
+
+
+def _solve(mbs, n_steps: int = 200, h: float = 2e-4, tight: bool = True):
+    """Assemble and integrate ``n_steps`` GeneralizedAlpha steps of ``h`` [s]; returns the
+    coordinates and velocities at the end."""
+    mbs.Assemble()
+    s = exu.SimulationSettings()
+    s.timeIntegration.numberOfSteps = n_steps
+    s.timeIntegration.endTime = n_steps * h
+    s.timeIntegration.verboseMode = 0
+    s.solution.file.write = False
+    if tight:
+        s.timeIntegration.newton.relativeTolerance = 1e-12
+        s.timeIntegration.newton.absoluteTolerance = 1e-12
+    mbs.SolveDynamic(s, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    return (np.array(mbs.systemData.GetODE2Coordinates()),
+            np.array(mbs.systemData.GetODE2Coordinates_t()))
+
+
+def _run(generic: bool):
+    mbs, SC, n, b, m = _spinning_body()
     F = np.array([[1.2e3, -4e4, 9e4, 0.0, 0.0, 0.0]])
     g = [0.0, 0.0, -9.81]
     if generic:
@@ -41,16 +69,7 @@ def _run(generic: bool):
                                               nodeNumber=n2))
         m2 = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=b2, localPosition=[0, 0, 0]))
         mbs.AddLoad(ii.LoadForceVector(markerNumber=m2, loadVector=[5.0, 6.0, 7.0]))
-    mbs.Assemble()
-    s = exu.SimulationSettings()
-    s.timeIntegration.numberOfSteps = 200
-    s.timeIntegration.endTime = 0.04
-    s.timeIntegration.verboseMode = 0
-    s.solution.file.write = False
-    s.timeIntegration.newton.relativeTolerance = 1e-12
-    s.timeIntegration.newton.absoluteTolerance = 1e-12
-    mbs.SolveDynamic(s)
-    return np.array(mbs.systemData.GetODE2Coordinates())
+    return _solve(mbs)[0]
 
 
 def test_load_object_equals_exudyn_loads():
@@ -63,18 +82,10 @@ def test_load_object_equals_exudyn_loads():
 
 
 def _run_torque(generic: bool, tau, corr):
-    """A body spinning at 70 rad/s about its y axis and tumbling, under a global torque: by
-    Exudyn's ``LoadTorqueVector`` or by the load object, whose generalized forces are
-    written at every Newton iterate from the rotation of that iterate (as the coupler
-    writes the contact's loads)."""
-    SC = exu.SystemContainer()
-    mbs = SC.AddSystem()
-    ref = [0.0, 0.0, 0.0, 0.1, 0.2, 0.3]
-    n = mbs.AddNode(ii.NodeRigidBodyRotVecLG(referenceCoordinates=ref,
-                                             initialVelocities=[30.0, 0, 0, 0.5, 70.0, 0.2]))
-    b = mbs.AddObject(ii.ObjectRigidBody(mass=1800.0, inertia=[900, 120, 900, 0, 0, 0],
-                                         nodeNumber=n))
-    m = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=b, localPosition=[0, 0, 0]))
+    """The spinning body under a global torque: by Exudyn's ``LoadTorqueVector`` or by the
+    load object, whose generalized forces are written at every Newton iterate from the
+    rotation of that iterate (as the coupler writes the contact's loads)."""
+    mbs, SC, n, _, m = _spinning_body()
     if generic:
         F = np.zeros((1, 6))
         F[0, 3:6] = tau - corr
@@ -84,7 +95,7 @@ def _run_torque(generic: bool, tau, corr):
         sd = mbs.systemData
 
         def loads(q):
-            rotvec_matrix_core(np.asarray(ref[3:]) + np.asarray(q)[3:6], rot[0])
+            rotvec_matrix_core(np.asarray(REF[3:]) + np.asarray(q)[3:6], rot[0])
             generalized_loads_core(base, F, c6, np.zeros(3), rot, out, torque)
             return out.tolist()
         o = mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=[n], forceVector=loads(np.zeros(6))))
@@ -94,17 +105,7 @@ def _run_torque(generic: bool, tau, corr):
         mbs.SetPreNewtonResidualUserFunction(pre)
     else:
         mbs.AddLoad(ii.LoadTorqueVector(markerNumber=m, loadVector=list(tau)))
-    mbs.Assemble()
-    s = exu.SimulationSettings()
-    s.timeIntegration.numberOfSteps = 200
-    s.timeIntegration.endTime = 0.04
-    s.timeIntegration.verboseMode = 0
-    s.solution.file.write = False
-    s.timeIntegration.newton.relativeTolerance = 1e-12
-    s.timeIntegration.newton.absoluteTolerance = 1e-12
-    mbs.SolveDynamic(s, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-    return (np.array(mbs.systemData.GetODE2Coordinates()),
-            np.array(mbs.systemData.GetODE2Coordinates_t()))
+    return _solve(mbs)
 
 
 def test_load_object_torque_equals_exudyn_torque_load():
@@ -118,38 +119,19 @@ def test_load_object_torque_equals_exudyn_torque_load():
     np.testing.assert_allclose(qb, qa, rtol=0, atol=1e-12)
     np.testing.assert_allclose(vb, va, rtol=0, atol=1e-9)
     # the wrong transformation (identity) is seen
-    SC = exu.SystemContainer()
-    mbs = SC.AddSystem()
-    n = mbs.AddNode(ii.NodeRigidBodyRotVecLG(referenceCoordinates=[0, 0, 0, 0.1, 0.2, 0.3],
-                                             initialVelocities=[30.0, 0, 0, 0.5, 70.0, 0.2]))
-    mbs.AddObject(ii.ObjectRigidBody(mass=1800.0, inertia=[900, 120, 900, 0, 0, 0],
-                                     nodeNumber=n))
+    mbs, SC, n, _, m = _spinning_body()
     mbs.AddObject(ii.ObjectGenericODE2(nodeNumbers=[n], forceVector=[0, 0, 0, *tau]))
-    mbs.Assemble()
-    s = exu.SimulationSettings()
-    s.timeIntegration.numberOfSteps = 200
-    s.timeIntegration.endTime = 0.04
-    s.timeIntegration.verboseMode = 0
-    s.solution.file.write = False
-    mbs.SolveDynamic(s, solverType=exu.DynamicSolverType.GeneralizedAlpha)
-    assert np.max(np.abs(np.array(mbs.systemData.GetODE2Coordinates()) - qa)) > 1e-4
+    qc, _ = _solve(mbs, tight=False)
+    assert np.max(np.abs(qc - qa)) > 1e-4
 
 
 def test_predicted_rotation_is_exudyns_predictor():
     """The rotation :func:`predicted_rotations_core` gives at a step's start is the one
-    Exudyn's GeneralizedAlpha predictor (Newton iterate 0) gives the node: a body spinning at
-    70 rad/s and tumbling, with a torque, 0.2 ms steps (14 mrad of turn a step). The rotation
-    matrix at the step's start is up to 14e-3 off (entries, measured 9.9e-3 at least); the
-    prediction 3.8e-7 at most, the order of the step's angular acceleration term
-    ``h^2 |d omega / dt|``."""
-    SC = exu.SystemContainer()
-    mbs = SC.AddSystem()
-    ref = np.array([0.0, 0.0, 0.0, 0.1, 0.2, 0.3])
-    n = mbs.AddNode(ii.NodeRigidBodyRotVecLG(referenceCoordinates=list(ref),
-                                             initialVelocities=[30.0, 0, 0, 0.5, 70.0, 0.2]))
-    b = mbs.AddObject(ii.ObjectRigidBody(mass=1800.0, inertia=[900, 120, 900, 0, 0, 0],
-                                         nodeNumber=n))
-    m = mbs.AddMarker(ii.MarkerBodyRigid(bodyNumber=b, localPosition=[0, 0, 0]))
+    Exudyn's GeneralizedAlpha predictor (Newton iterate 0) gives the node: the spinning body
+    with a torque, 0.2 ms steps (14 mrad of turn a step). The rotation matrix at the step's
+    start is up to 14e-3 off (entries, measured 9.9e-3 at least); the prediction 3.8e-7 at
+    most, the order of the step's angular acceleration term ``h^2 |d omega / dt|``."""
+    mbs, SC, n, _, m = _spinning_body()
     mbs.AddLoad(ii.LoadTorqueVector(markerNumber=m, loadVector=[3e3, -2e3, 5e3]))
     sd = mbs.systemData
     h = 2e-4
@@ -157,7 +139,7 @@ def test_predicted_rotation_is_exudyns_predictor():
 
     def rotation(q):
         R = np.zeros((3, 3))
-        rotvec_matrix_core(ref[3:] + np.asarray(q)[3:6], R)
+        rotvec_matrix_core(np.asarray(REF[3:]) + np.asarray(q)[3:6], R)
         return R
 
     def pre_step(mbs, t):
@@ -174,13 +156,7 @@ def test_predicted_rotation_is_exudyns_predictor():
             rows.append((np.abs(R - start["R"]).max(), np.abs(R - start["pred"]).max()))
     mbs.SetPreStepUserFunction(pre_step)
     mbs.SetPreNewtonResidualUserFunction(pre_newton)
-    mbs.Assemble()
-    s = exu.SimulationSettings()
-    s.timeIntegration.numberOfSteps = 50
-    s.timeIntegration.endTime = 50 * h
-    s.timeIntegration.verboseMode = 0
-    s.solution.file.write = False
-    mbs.SolveDynamic(s, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    _solve(mbs, n_steps=50, h=h, tight=False)
     a = np.array(rows)
     assert len(a) == 50
     assert a[:, 0].min() > 5e-3
