@@ -94,7 +94,8 @@ def predicted_rotations_core(rot, omega, h, out):
         rotvec_matrix_core(th, E)
         for a in range(3):
             for b in range(3):
-                out[i, a, b] = E[a, 0] * rot[i, 0, b] + E[a, 1] * rot[i, 1, b] + E[a, 2] * rot[i, 2, b]
+                out[i, a, b] = (E[a, 0] * rot[i, 0, b] + E[a, 1] * rot[i, 1, b]
+                                + E[a, 2] * rot[i, 2, b])
 
 
 @numba.njit(cache=True)

@@ -1,11 +1,11 @@
 """The contact's stiffness and damping in Exudyn's Newton Jacobian, without changing the physics.
 
-The wheel-rail contact enters the Exudyn model as applied loads (forces through the vehicle's
-load object's generalized forces, written from the ``PreNewtonResidual`` user function), so
-Exudyn's Newton
-iteration does not see its stiffness: the iteration matrix holds the inertia and the
-suspension only, and the stiff contact (about 1e9 N/m per wheel normal to the rail, creep
-forces acting like dampers ``c ~ f / V``) makes the iteration contract slowly.
+The wheel-rail contact enters the Exudyn model as applied loads (forces and torques as the
+generalized forces of the vehicle's load object, written from the ``PreNewtonResidual`` user
+function), so Exudyn's Newton iteration does not see its stiffness: the iteration matrix
+holds the inertia and the suspension only, and the stiff contact (about 1e9 N/m per wheel
+normal to the rail, creep forces acting like dampers ``c ~ f / V``) makes the iteration
+contract slowly.
 
 :class:`ContactJacobian` adds, per wheelset, an ``ObjectConnectorRigidBodySpringDamper``
 between a ground marker and the wheelset centre, with stiffness ``K`` and damping ``D`` that
