@@ -255,12 +255,7 @@ class FusedEvaluation:
         self.rails = coupler.rails
         self.contact = c = coupler.contact
         k = coupler.kin
-        self._states = tuple(vehicle.state_args)
-        self._centre = tuple(coupler.centre)
-        self._kin = (k.e0, k.s_ws, k.s_wheel, k.y_ws, k.aoa, k.wheel_pos)
-        self._tables = tuple(self.rails.section_tables)
-        self._sides = np.ascontiguousarray(coupler.layout.wheel_side, np.int64)
-        self._ws = np.ascontiguousarray(coupler.layout.wheel_ws, np.int64)
+        states = tuple(vehicle.state_args)
         self._result = (c.qyx, c.n_active, coupler.out_wheel, coupler.qyx, coupler.n_active)
         adaptive = c.adaptive_scan
         self._mode = {True: cf.scan_mode("auto" if adaptive else True),
@@ -272,9 +267,9 @@ class FusedEvaluation:
         #: True when the call also computes the vehicle's applied loads (a vehicle adapter
         #: with ``load_args`` and ``write_applied``)
         self.has_loads = loads is not None and hasattr(vehicle, "write_applied")
-        n = len(self._states[0])
+        n = len(states[0])
         # without the vehicle's loads, arrays of the same types (one compiled version)
-        self._loads = tuple(loads) if self.has_loads else (
+        loads = tuple(loads) if self.has_loads else (
             np.zeros(6), np.zeros(6), np.zeros((n, 3)), np.zeros((n, 3, 3)),
             np.zeros((n, 6, 6)), np.zeros((n, 6, 6)), np.zeros((n, 3)), np.zeros((n, 6)),
             np.zeros((n, 6)))
@@ -282,9 +277,12 @@ class FusedEvaluation:
         #: the call's fixed arguments, unboxed once (:mod:`railexu._packed`): the arrays are
         #: the parts' own, never rebound over the run (the coupler's ``F`` receives the
         #: wheelset sums)
-        self._packed = pack_args((self._states, self._centre, self._kin, self._tables,
-                                  self._sides, self._ws, c.cctl, c.job, self._result,
-                                  coupler._F_ws, self._loads))
+        self._packed = pack_args((
+            states, tuple(coupler.centre), (k.e0, k.s_ws, k.s_wheel, k.y_ws, k.aoa, k.wheel_pos),
+            tuple(self.rails.section_tables),
+            np.ascontiguousarray(coupler.layout.wheel_side, np.int64),
+            np.ascontiguousarray(coupler.layout.wheel_ws, np.int64), c.cctl, c.job,
+            self._result, coupler._F_ws, loads))
 
     @classmethod
     def of(cls, coupler, vehicle) -> "FusedEvaluation | None":
