@@ -162,3 +162,44 @@ def test_flange_normal_force_brute_force():
                     ref[i, w] += reg[i, w, r, cf.O_N]
     np.testing.assert_allclose(cf.flange_normal_force(reg), ref, rtol=0, atol=1e-12)
     assert cf.flange_normal_force(reg[0, 0]).shape == ()
+
+
+def test_normal_stiffness_brute_force_two_point_contact(setup):
+    """:func:`railexu.contact.forces.normal_stiffness` (``sum 1.5 N / delta n n^T``) against
+    central differences of the wheel's contact force, written in the test, for a standing
+    wheelset shifted 6 mm to the left and lowered until it carries 145.9 kN: the left wheel
+    touches at the tread and at the flange root (two points, normals about 20 degrees apart), the
+    right wheel is lifted. Along each point's normal ``n^T K n`` agrees within 3 % (measured
+    0.05 % and 2.4 %: the brute force also holds the change of the contact geometry, the
+    curvatures and normals); the whole matrix within 10 % of its largest entry."""
+    from railexu.contact.forces import O_ACTIVE, O_NORMAL, normal_stiffness
+    C, frames, centres = setup
+    zero = np.zeros((2, 3))
+
+    def force(p):
+        pos = np.array([p, p], float)
+        ow, _ = C.evaluate(pos, np.array([np.eye(3)] * 2), zero, zero, centres, frames,
+                           zero, zero)
+        return ow[:, :3].copy()
+
+    y = 0.006
+    z = brentq(lambda zz: force([0.0, y, zz])[:, 2].sum() - 145.9e3, R0 - 2e-3, R0 + 2e-3,
+               xtol=1e-13)
+    p0 = np.array([0.0, y, z])
+    force(p0)
+    reg = np.array(C.out_reg)
+    act = reg[:, :, O_ACTIVE] > 0.5
+    assert act[0].sum() == 2 and act[1].sum() == 0
+    K = normal_stiffness(reg)
+    assert K.shape == (2, 3, 3) and np.all(K[1] == 0.0)
+    h = 1e-7
+    Kb = np.zeros((3, 3))
+    for a in range(3):
+        e = np.zeros(3)
+        e[a] = h
+        Kb[:, a] = -(force(p0 + e)[0] - force(p0 - e)[0]) / (2 * h)
+    normals = reg[0, :2, O_NORMAL:O_NORMAL + 3]
+    assert normals[0] @ normals[1] < math.cos(math.radians(15))
+    for n in normals:
+        assert n @ K[0] @ n == pytest.approx(n @ Kb @ n, rel=0.03)
+    assert np.abs(Kb - K[0]).max() < 0.1 * np.abs(K[0]).max()

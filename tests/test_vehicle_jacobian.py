@@ -159,3 +159,21 @@ def test_reused_iterates_feel_the_contact(monkeypatch):
     assert res.info["n_reused"] == len(a) > 0.4 * res.n_steps
     assert a[:, 2].max() > 1.2e5
     assert a[:, 0].max() < 15.0 and a[:, 1].max() < 15.0
+
+
+def test_checked_stiffness_keeps_the_measured_where_it_agrees():
+    """:func:`railexu.cosim.coupler.checked_stiffness`, wheelset by wheelset: a measured matrix
+    within 50 % (Frobenius) of the normal stiffness is kept as it is, one inflated by a jump
+    (a force jump of 30 kN over the 0.1 um difference step in one entry) is replaced by the
+    normal stiffness; the rows are independent."""
+    from railexu.cosim.coupler import checked_stiffness
+    n = np.array([0.0, -0.37, 0.93])
+    normal = np.array([2e9 * np.outer(n, n), 1e9 * np.eye(3), 1.5e9 * np.eye(3)])
+    measured = normal.copy()
+    measured[0, 1, 1] += 2e7             # the gravitational stiffness: kept
+    measured[1, 2, 2] += 3e4 / 1e-7      # a jump: replaced
+    measured[2] *= 1.4                   # 40 % off: kept
+    out = checked_stiffness(measured, normal)
+    np.testing.assert_array_equal(out[0], measured[0])
+    np.testing.assert_array_equal(out[1], normal[1])
+    np.testing.assert_array_equal(out[2], measured[2])

@@ -12,7 +12,7 @@ from .analysis import (ContactGeometryTable, RollingRadiusDifference, contact_ge
 from .conicity import ConicityResult, conicity_tolerance, equivalent_conicity
 from .creep import contact_frame, creepages
 from .detection import ContactPoint, WheelRailPair, detect
-from .forces import ContactModel, WheelContactResult, WheelRailContact
+from .forces import ContactModel, WheelContactResult, WheelRailContact, normal_stiffness
 from .geometry import WheelsetGeometry, gauge_point_offset, rail_centre_distance
 from .hertz import HertzResult, hertz_contact
 from .kalker import kalker_coefficients
@@ -28,7 +28,7 @@ __all__ = [
     "WheelRailPair", "ContactPoint", "detect",
     "HertzResult", "hertz_contact", "hysteresis_normal_force", "kalker_coefficients",
     "PolachParameters", "polach_forces", "contact_frame", "creepages",
-    "ContactModel", "WheelRailContact", "WheelContactResult",
+    "ContactModel", "WheelRailContact", "WheelContactResult", "normal_stiffness",
     "ContactGeometryTable", "contact_geometry", "RollingRadiusDifference", "rolling_radius_difference",
     "equivalent_conicity", "ConicityResult", "conicity_tolerance",
 ]

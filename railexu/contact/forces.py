@@ -97,7 +97,7 @@ from .normal import DEFAULT_V_FLOOR, hysteresis_normal_force_core
 from .polach import falling_friction_core, polach_core
 
 __all__ = [
-    "ContactModel", "WheelRailContact", "WheelContactResult",
+    "ContactModel", "WheelRailContact", "WheelContactResult", "normal_stiffness",
     "contact_region_core", "wheel_from_records_core", "commit_state_core", "wheel_summary_core",
     "REC", "OUT", "PAR", "MATCH_DISTANCE", "LOCAL_HALF_WIDTH",
     "O_REGION", "O_UW", "O_DMM",
@@ -864,6 +864,35 @@ def flange_normal_force(out_reg: np.ndarray) -> np.ndarray:
     out = np.empty(flat.shape[0])
     flange_normal_force_core(flat, out)
     return out.reshape(lead)
+
+
+def normal_stiffness(out_reg: np.ndarray) -> np.ndarray:
+    """Stiffness of the loaded contact points' normal forces, per wheel [N/m].
+
+    ``K = sum_points k n n^T`` with ``k = df_n/d delta = 1.5 f_n / delta``, the derivative of
+    the normal force law (reference paper, eq. 10: ``f_n = K_H delta^1.5 [1 + c delta_dot]``)
+    along the normal at a fixed interference rate and contact geometry, and ``n`` the unit
+    normal: the change of the force on the wheel is ``-K dx`` for a displacement ``dx`` of the
+    wheel. Points cut to zero force (no adhesion) and absent points add nothing. A
+    closed form, so a contact point that appears, vanishes or merges with another nearby does
+    not spoil it as it does a finite difference (a jump of the force over the difference's
+    step).
+
+    Parameters
+    ----------
+    out_reg : ndarray (..., n_points, OUT), contact-point outputs (O_* indices)
+
+    Returns
+    -------
+    ndarray (..., 3, 3) [N/m]
+    """
+    out_reg = np.asarray(out_reg, dtype=float)
+    delta = out_reg[..., O_DELTA]
+    fn = out_reg[..., O_N]
+    act = (out_reg[..., O_ACTIVE] > 0.5) & (delta > 0.0) & (fn > 0.0)
+    k = np.where(act, 1.5 * fn / np.where(act, delta, 1.0), 0.0)
+    n = out_reg[..., O_NORMAL:O_NORMAL + 3]
+    return np.einsum("...p,...pa,...pb->...ab", k, n, n)
 
 
 def _pack(arrs, width_extra=()):

@@ -45,6 +45,7 @@ import numpy as np
 
 from .._validate import ParameterError, check_positive, check_range
 from ..case import REUSE_DV, REUSE_DV_MAX, REUSE_DX, REUSE_DX_MAX
+from ..contact.forces import normal_stiffness
 from .fused import (FusedEvaluation, relaxed_update_core, wheel_states_core,
                     wheelset_loads_core)
 from .interfaces import RailLoads, RailState, StepRecord, WheelLayout
@@ -52,7 +53,42 @@ from .kinematics import WheelKinematics
 from .monitor import InstabilityLimits, InstabilityMonitor, all_finite_core
 
 __all__ = ["Coupler", "NewtonRelaxation", "IterateReuse", "ClockError",
-           "nominal_point_motion_core"]
+           "nominal_point_motion_core", "checked_stiffness"]
+
+
+#: relative difference (Frobenius norms) of a measured contact stiffness from the closed-form
+#: normal stiffness above which :func:`checked_stiffness` takes the closed form
+STIFFNESS_SPREAD = 0.5
+
+
+def checked_stiffness(measured: np.ndarray, normal: np.ndarray,
+                      spread: float = STIFFNESS_SPREAD) -> np.ndarray:
+    """Per wheelset, the measured contact stiffness where it agrees with the closed-form normal
+    stiffness, else the closed form.
+
+    ``|measured - normal| <= spread |normal|`` (Frobenius norms) keeps the measured matrix: it
+    adds what the closed form leaves out (the change of the contact geometry, of which the
+    gravitational stiffness, about 1 % of the normal stiffness on the tread). A jump of the
+    contact force within the difference's step (a contact point that appears, vanishes or
+    merges with another) gives a measured matrix far off the normal stiffness (100 times on
+    the paper's curve); it is replaced by the closed form.
+
+    Parameters
+    ----------
+    measured : ndarray (n, 3, 3), stiffness from finite differences [N/m]
+    normal : ndarray (n, 3, 3), closed-form normal stiffness of the same contacts [N/m]
+        (:func:`railexu.contact.forces.normal_stiffness`)
+    spread : float, relative difference accepted [-]
+
+    Returns
+    -------
+    ndarray (n, 3, 3) [N/m]
+    """
+    measured = np.asarray(measured, float)
+    normal = np.asarray(normal, float)
+    off = np.linalg.norm(measured - normal, axis=(1, 2))
+    keep = off <= spread * np.linalg.norm(normal, axis=(1, 2))
+    return np.where(keep[:, None, None], measured, normal)
 
 
 @numba.njit(cache=True)
@@ -403,8 +439,22 @@ class Coupler:
         centre; the contact's rotational stiffness is left out: it works on the connector's
         Tait-Bryan angles and slowed the iteration down in measurements) and
         ``D = -d[F, M]/d[v, omega]`` (6x6, global velocity and angular velocity). The
-        normal stiffness of the contacts and the creep forces dominate them. The coupler's
-        state (the last evaluation) is restored; the loads are not written.
+        normal stiffness of the contacts and the creep forces dominate them; the differences
+        of ``K`` also hold the gravitational stiffness (the contact angles' change with a
+        lateral shift), which the curving pre-run needs to settle on the flange.
+
+        ``K`` is checked against the closed-form normal stiffness of the base state's contact
+        points (:func:`railexu.contact.forces.normal_stiffness`, where the contact evaluator
+        has ``out_reg``) by :func:`checked_stiffness`: a contact point that appears or merges
+        with another within the step ``h_q`` is a jump of the force, and the difference
+        across it is no stiffness. Measured on the paper's curve with the Jacobian every
+        0.25 m (``railexu run paper_C1`` from 200 m): a vertical stiffness of ``3.3e11 N/m``
+        for the third wheelset (its tread contacts have about ``2e9 N/m``) while the leading
+        wheels were in two- and three-point contact, and Exudyn's Newton iteration of the
+        curving pre-run failed within two steps; with the check that pre-run completes. On
+        the paper's cases at the default update (every metre) the check replaces none: the
+        full C1 run is bit-identical with and without it. The coupler's state (the last
+        evaluation) is restored; the loads are not written.
 
         Parameters
         ----------
@@ -425,6 +475,10 @@ class Coupler:
             return o[0::2, :6] + o[1::2, :6]
         f0 = loads(q, qt)
         n = self.layout.n_wheelsets
+        reg = getattr(self.contact, "out_reg", None)    # the contact points of the base state
+        if reg is not None:
+            kw = normal_stiffness(reg)
+            k_normal = kw[0::2] + kw[1::2]
         K = np.zeros((n, 3, 3))
         D = np.zeros((n, 6, 6))
         for a in range(3):
@@ -433,6 +487,8 @@ class Coupler:
             D[:, :, a] = -(loads(*vehicle.perturbed_states(q, qt, "v", a, h_v)) - f0) / h_v
             vehicle.wheelset_states(q, qt)   # the base rotation for the angular velocity
             D[:, :, 3 + a] = -(loads(*vehicle.perturbed_states(q, qt, "w", a, h_v)) - f0) / h_v
+        if reg is not None:
+            K = checked_stiffness(K, k_normal)
         self.evaluate(vehicle, q, qt, 0.0, write=False, full=True)
         for a, k in zip((self.out_wheel, self.qyx, self.n_active), keep):
             a[...] = k
