@@ -165,7 +165,8 @@ def test_checked_stiffness_keeps_the_measured_where_it_agrees():
     """:func:`railexu.cosim.coupler.checked_stiffness`, wheelset by wheelset: a measured matrix
     within 50 % (Frobenius) of the normal stiffness is kept as it is, one inflated by a jump
     (a force jump of 30 kN over the 0.1 um difference step in one entry) is replaced by the
-    normal stiffness; the rows are independent."""
+    normal stiffness; the rows are independent. Bad input: a clear error."""
+    from railexu._validate import ParameterError
     from railexu.cosim.coupler import checked_stiffness
     n = np.array([0.0, -0.37, 0.93])
     normal = np.array([2e9 * np.outer(n, n), 1e9 * np.eye(3), 1.5e9 * np.eye(3)])
@@ -177,3 +178,7 @@ def test_checked_stiffness_keeps_the_measured_where_it_agrees():
     np.testing.assert_array_equal(out[0], measured[0])
     np.testing.assert_array_equal(out[1], normal[1])
     np.testing.assert_array_equal(out[2], measured[2])
+    with pytest.raises(ParameterError, match="spread"):
+        checked_stiffness(measured, normal, spread=0.0)
+    with pytest.raises(ParameterError, match="shapes"):
+        checked_stiffness(measured[:2], normal)

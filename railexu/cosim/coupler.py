@@ -67,11 +67,12 @@ def checked_stiffness(measured: np.ndarray, normal: np.ndarray,
     stiffness, else the closed form.
 
     ``|measured - normal| <= spread |normal|`` (Frobenius norms) keeps the measured matrix: it
-    adds what the closed form leaves out (the change of the contact geometry, of which the
-    gravitational stiffness, about 1 % of the normal stiffness on the tread). A jump of the
-    contact force within the difference's step (a contact point that appears, vanishes or
-    merges with another) gives a measured matrix far off the normal stiffness (100 times on
-    the paper's curve); it is replaced by the closed form.
+    holds what the closed form leaves out, the change of the contact geometry (the
+    gravitational stiffness, about 1 % of the normal stiffness on the tread; measured 5-40 %
+    off the closed form in flange contact). A jump of the contact force within the
+    difference's step (a contact point that appears, vanishes or merges with another) gives a
+    measured matrix far off the normal stiffness (over 100 times on the paper's curve); it is
+    replaced by the closed form.
 
     Parameters
     ----------
@@ -84,8 +85,12 @@ def checked_stiffness(measured: np.ndarray, normal: np.ndarray,
     -------
     ndarray (n, 3, 3) [N/m]
     """
+    check_positive("spread", spread, "-")
     measured = np.asarray(measured, float)
     normal = np.asarray(normal, float)
+    if measured.shape != normal.shape or measured.ndim != 3 or measured.shape[1:] != (3, 3):
+        raise ParameterError(f"measured, normal have shapes {measured.shape}, {normal.shape}: "
+                             f"need the same (n, 3, 3)")
     off = np.linalg.norm(measured - normal, axis=(1, 2))
     keep = off <= spread * np.linalg.norm(normal, axis=(1, 2))
     return np.where(keep[:, None, None], measured, normal)
@@ -441,7 +446,8 @@ class Coupler:
         ``D = -d[F, M]/d[v, omega]`` (6x6, global velocity and angular velocity). The
         normal stiffness of the contacts and the creep forces dominate them; the differences
         of ``K`` also hold the gravitational stiffness (the contact angles' change with a
-        lateral shift), which the curving pre-run needs to settle on the flange.
+        lateral shift). With the closed form alone for ``K`` the curving pre-run of a start
+        in the middle of the paper's curve ended off its equilibrium (measured).
 
         ``K`` is checked against the closed-form normal stiffness of the base state's contact
         points (:func:`railexu.contact.forces.normal_stiffness`, where the contact evaluator
