@@ -41,20 +41,24 @@ def _build(joint: str):
     from railexu.geometry import Alignment
     from railexu.vehicle.parameters import VehicleParameters
 
+    generic = ii.GenericJoint
     if joint == "revolute":
-        # the axle (body y) as the joint's z axis on both markers
+        # the model builder's revolute joints (rotation about the axle, body y, free) as
+        # RevoluteJointZ with the axle as the joint's z axis on both markers; any other
+        # GenericJoint as it is
         axle_z = [[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]
 
-        def revolute(markerNumbers, constrainedAxes):      # noqa: N803 - Exudyn's names
-            return ii.RevoluteJointZ(markerNumbers=markerNumbers, rotationMarker0=axle_z,
-                                     rotationMarker1=axle_z)
-        generic, vm.ii.GenericJoint = vm.ii.GenericJoint, revolute
+        def revolute(**kw):
+            if list(kw.get("constrainedAxes", ())) != [1, 1, 1, 1, 0, 1]:
+                return generic(**kw)
+            return ii.RevoluteJointZ(markerNumbers=kw["markerNumbers"],
+                                     rotationMarker0=axle_z, rotationMarker1=axle_z)
+        ii.GenericJoint = revolute      # the module railexu.vehicle.model builds from
     try:
         m = vm.build_vehicle(Alignment.straight(-10.0, 400.0), VehicleParameters.default(),
                              s_lead=25.0, speed=110 / 3.6)
     finally:
-        if joint == "revolute":
-            vm.ii.GenericJoint = generic
+        ii.GenericJoint = generic
     mbs = m.mbs
     ground = mbs.AddObject(ii.ObjectGround())
     OV, CT = exu.OutputVariableType, exu.ConfigurationType
